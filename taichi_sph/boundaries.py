@@ -1,0 +1,111 @@
+"""Walls: boundary particles that the fluid feels, and a geometric guard behind them.
+
+Boundary particles are "frozen fluid" (dummy particles): lattices of the fluid spacing
+that fill each solid rectangle and, for a walled domain, a band as thick as the support
+radius outside each side. They add to the fluid's density (paper eq. 5) and push back
+with a pressure extrapolated from the fluid next to them (Adami, Hu & Adams 2012), so
+that a particle pressed towards a wall meets the pressure of the water behind it.
+Departure from Akinci et al. 2012 (one layer, mirrored pressure): mirroring lets the
+bottom row of a resting tank sink into the floor under the rows above it (measured:
+a 0.2 m tank at rest blew up to 8 m/s in 0.1 s), extrapolation does not.
+
+The guard is a backstop: if a step would carry a particle into a solid or out of the
+domain, the particle stops at the face and loses its normal velocity. Every such event
+is counted, so a test or a user sees if the particles ever needed it.
+"""
+
+import math
+
+import numpy as np
+import taichi as ti
+
+
+def lattice(lo, hi, spacing):
+    """Cell-centred square lattice filling [lo, hi] with a spacing close to `spacing`.
+
+    Returns positions (n, 2) and the (sx, sy) spacing actually used."""
+    counts = [max(1, int(round((hi[k] - lo[k]) / spacing))) for k in (0, 1)]
+    steps = [(hi[k] - lo[k]) / counts[k] for k in (0, 1)]
+    xs = lo[0] + (np.arange(counts[0]) + 0.5) * steps[0]
+    ys = lo[1] + (np.arange(counts[1]) + 0.5) * steps[1]
+    gx, gy = np.meshgrid(xs, ys)
+    return np.stack([gx.ravel(), gy.ravel()], axis=1), steps
+
+
+def sample_boundaries(domain, walls, solids, spacing, support_radius):
+    """Boundary particle positions (n, 2) and volumes (n,) for the domain walls and solids."""
+    parts, volumes = [], []
+    if walls:
+        band = math.ceil(support_radius / spacing) * spacing
+        w, h = domain
+        for lo, hi in (((-band, -band), (w + band, 0.0)), ((-band, h), (w + band, h + band)),
+                       ((-band, 0.0), (0.0, h)), ((w, 0.0), (w + band, h))):
+            x, steps = lattice(lo, hi, spacing)
+            parts.append(x)
+            volumes.append(np.full(len(x), steps[0] * steps[1]))
+    for box in solids:
+        x, steps = lattice(box.min, box.max, spacing)
+        parts.append(x)
+        volumes.append(np.full(len(x), steps[0] * steps[1]))
+    if not parts:
+        return np.zeros((0, 2)), np.zeros(0)
+    return np.concatenate(parts), np.concatenate(volumes)
+
+
+@ti.data_oriented
+class WallGuard:
+    """Stops particles at the faces of the domain and of every solid rectangle."""
+
+    def __init__(self, domain, solids):
+        self.domain = ti.Vector([float(domain[0]), float(domain[1])])
+        self.count = max(1, len(solids))
+        self.box_min = ti.Vector.field(2, ti.f32, shape=self.count)
+        self.box_max = ti.Vector.field(2, ti.f32, shape=self.count)
+        self.has_solids = len(solids) > 0
+        if self.has_solids:
+            self.box_min.from_numpy(np.array([b.min for b in solids], dtype=np.float32))
+            self.box_max.from_numpy(np.array([b.max for b in solids], dtype=np.float32))
+        self.margin = 1e-6 * (domain[0] + domain[1])
+        self.hits = ti.field(ti.i32, shape=())
+
+    @ti.func
+    def enforce(self, x_old, x_new, v):
+        """Position and velocity after stopping the move x_old -> x_new at the first face hit."""
+        x = x_new
+        if ti.static(self.has_solids):
+            for b in range(self.count):
+                x, v = self._stop_at_box(x_old, x, v, self.box_min[b], self.box_max[b])
+        for k in ti.static(range(2)):
+            if x[k] < self.margin or x[k] > self.domain[k] - self.margin:
+                x[k] = ti.math.clamp(x[k], self.margin, self.domain[k] - self.margin)
+                v[k] = 0.0
+                self.hits[None] += 1
+        return x, v
+
+    @ti.func
+    def _stop_at_box(self, p0, p1, v, lo, hi):
+        """Slab test of the segment p0 -> p1 against the box [lo, hi]."""
+        x = p1
+        d = p1 - p0
+        t_in, t_out, axis = 0.0, 1.0, -1
+        for k in ti.static(range(2)):
+            if ti.abs(d[k]) < 1e-12:
+                if p0[k] <= lo[k] or p0[k] >= hi[k]:
+                    t_in = 2.0  # parallel to this slab and outside it: no hit
+            else:
+                t0 = (lo[k] - p0[k]) / d[k]
+                t1 = (hi[k] - p0[k]) / d[k]
+                if t0 > t1:
+                    t0, t1 = t1, t0
+                if t0 > t_in:
+                    t_in, axis = t0, k
+                t_out = ti.min(t_out, t1)
+        if t_in < t_out and t_in <= 1.0 and axis >= 0:
+            # entered through the face normal to `axis`: stop just outside it
+            side = 1.0 if d[axis] < 0 else -1.0
+            x = p0 + t_in * d
+            face = hi[axis] if side > 0 else lo[axis]
+            x[axis] = face + side * self.margin
+            v[axis] = 0.0
+            self.hits[None] += 1
+        return x, v

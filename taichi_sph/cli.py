@@ -1,0 +1,142 @@
+"""Command line: `python main.py --headless --out bucket.gif` and friends.
+
+Every bad input ends in one line on standard error and exit status 2; a run that
+diverges writes the frames it has, says so, and exits with status 3.
+"""
+
+import argparse
+import sys
+import time
+
+from .errors import ConfigError, SimulationDiverged, SPHError
+from .params import PARAMS, SURFACE_TENSION_MODELS, parse_assignment
+from .runtime import ARCHES
+
+EPILOG = "parameters for --set (also the keys of a scene file's [params] table):\n" + "\n".join(
+    f"  {name:<18} {spec.help}" + (f" [{spec.unit}]" if spec.unit else "") for name, spec in PARAMS.items())
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):
+        raise ConfigError(message)
+
+
+def build_parser():
+    parser = _Parser(prog="python main.py", description="2D SPH water in Taichi: buckets, drops, dam breaks.",
+                     epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--headless", action="store_true", help="no window: simulate the scene's duration and write --out")
+    parser.add_argument("--out", metavar="FILE", help="output: .gif, .mp4 (needs imageio-ffmpeg) or .png (the last frame)")
+    parser.add_argument("--scene", default="bucket", metavar="NAME|FILE",
+                        help="a scene in assets/scenes (bucket, drop, dam_break, spill) or a .toml file")
+    parser.add_argument("--model", choices=SURFACE_TENSION_MODELS, help="surface-tension model")
+    parser.add_argument("--particles", type=int, metavar="N", help="fluid particles (sets the spacing)")
+    parser.add_argument("--duration", type=float, metavar="S", help="simulated seconds")
+    parser.add_argument("--fps", type=int, metavar="N", help="frames per simulated second")
+    parser.add_argument("--size", metavar="WxH", help="frame size in pixels, for example 640x480")
+    parser.add_argument("--arch", choices=list(ARCHES), default="cpu", help="Taichi backend (default cpu)")
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="any parameter below (repeatable)")
+    parser.add_argument("--dump", metavar="FILE.npz", help="write every frame's particle states to a .npz file")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    return parser
+
+
+def parse_size(text):
+    width, sep, height = (text or "").lower().partition("x")
+    try:
+        size = (int(width), int(height))
+    except ValueError:
+        size = None
+    if not sep or size is None or min(size) < 16 or max(size) > 4096:
+        raise ConfigError(f"--size '{text}' must be WIDTHxHEIGHT in pixels, each 16 to 4096, like 640x480")
+    return size
+
+
+def overrides_from(args):
+    """The parameter overrides that the flags ask for, by PARAMS names."""
+    out = dict(parse_assignment(text) for text in args.set)
+    for flag, name in (("model", "surface_tension"), ("particles", "particles"), ("duration", "duration"), ("fps", "fps")):
+        if getattr(args, flag) is not None:
+            out[name] = getattr(args, flag)
+    return out
+
+
+def main(argv=None):
+    try:
+        return run(argv)
+    except SPHError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 3 if isinstance(err, SimulationDiverged) else 2
+
+
+def run(argv):
+    args = build_parser().parse_args(argv)
+    from . import export
+    from .scene import Scene
+
+    scene = Scene.load(args.scene).with_params(**overrides_from(args))
+    size = parse_size(args.size) if args.size else scene.render_size
+    if args.out:
+        export.check_output_path(args.out)
+    if args.dump:
+        export.check_output_path(args.dump, suffixes=(".npz",))
+    if not args.headless:
+        raise ConfigError("the interactive window is not available yet; run with --headless --out FILE.gif")
+    if not args.out and not args.dump:
+        raise ConfigError("--headless needs --out FILE (.gif, .mp4, .png) or --dump FILE.npz")
+    return headless(scene, size, args)
+
+
+def headless(scene, size, args):
+    from . import export
+    from .render import Renderer
+    from .simulation import Simulation
+
+    started = time.perf_counter()
+    sim = Simulation(scene, arch=args.arch)
+    print(f"taichi_sph: scene {scene.name}, {sim.particle_count} particles, model {sim.params['surface_tension']}, "
+          f"arch {sim.arch}", file=sys.stderr)
+    renderer = Renderer(sim, size)
+    fps = sim.params["fps"]
+    frame_count = max(1, int(round(sim.duration * fps)))
+    frames, records, error = [], [], None
+
+    def capture():
+        if args.out:
+            frames.append(renderer.frame())
+        if args.dump:
+            records.append({"time": sim.time, "binding_limit": sim.binding_limit or "", **sim.state()})
+
+    capture()
+    try:
+        with _progress(args.quiet) as progress:
+            task = progress.add_task(scene.name, total=frame_count)
+            for k in range(1, frame_count + 1):
+                sim.advance(k / fps - sim.time)
+                capture()
+                progress.update(task, completed=k)
+    except (SimulationDiverged, KeyboardInterrupt) as err:
+        error = err
+    if args.out:
+        export.write_frames(args.out, frames, fps)
+    if args.dump:
+        export.write_dump(args.dump, records)
+    wall = time.perf_counter() - started
+    print(f"{scene.name}: {sim.particle_count} particles, {sim.steps} steps, {sim.time:.3f} s simulated, "
+          f"{wall:.1f} s wall, {sim.steps / wall:.0f} steps/s, binding limit {sim.binding_limit}")
+    if error is not None:
+        what = "interrupted" if isinstance(error, KeyboardInterrupt) else str(error)
+        kept = f"{len(frames) or len(records)} frames kept, output truncated"
+        if isinstance(error, KeyboardInterrupt):
+            print(f"interrupted: {kept}", file=sys.stderr)
+            return 130
+        raise SimulationDiverged(f"{what}; {kept}", error.quantity, error.time)
+    return 0
+
+
+def _progress(quiet):
+    from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+
+    from rich.console import Console
+
+    return Progress(TextColumn("{task.description}"), BarColumn(), TextColumn("{task.completed}/{task.total} frames"),
+                    TimeRemainingColumn(), console=Console(stderr=True), disable=quiet)

@@ -1,0 +1,66 @@
+"""Dense neighbour grid: cells as wide as the support radius, filled by a counting sort.
+
+Binning is a counting sort with no per-cell capacity: count the particles of each cell,
+prefix-sum the counts into cell starts, and give every particle its place in cell order.
+The owner of the particle arrays then scatters them into that order, so that the particles
+of one cell lie together in memory and a neighbour query reads three contiguous runs (the
+rows of a 3 x 3 block of cells). Counting runs serially so that the order inside a cell,
+and so every floating-point sum over neighbours, is the same from run to run.
+"""
+
+import math
+
+import taichi as ti
+
+
+@ti.data_oriented
+class NeighbourGrid:
+    """Bins up to `capacity` points of the box [origin, origin + extent] into square cells."""
+
+    def __init__(self, origin, extent, cell_size, capacity):
+        self.origin = ti.Vector([float(origin[0]), float(origin[1])])
+        self.cell_size = float(cell_size)
+        self.nx = max(1, int(math.ceil(extent[0] / cell_size)))
+        self.ny = max(1, int(math.ceil(extent[1] / cell_size)))
+        self.capacity = int(capacity)
+        self.cell_count = ti.field(ti.i32, shape=self.nx * self.ny)
+        self.cell_start = ti.field(ti.i32, shape=self.nx * self.ny + 1)
+        self.particle_cell = ti.field(ti.i32, shape=max(1, self.capacity))
+        self.destination = ti.field(ti.i32, shape=max(1, self.capacity))
+
+    @ti.func
+    def cell_of(self, x):
+        """Integer cell coordinates of point x, clamped into the grid."""
+        c = ti.cast(ti.floor((x - self.origin) / self.cell_size), ti.i32)
+        return ti.Vector([ti.math.clamp(c[0], 0, self.nx - 1), ti.math.clamp(c[1], 0, self.ny - 1)])
+
+    @ti.kernel
+    def bin(self, x: ti.template(), n: ti.i32):
+        """Counting sort of x[0:n]: afterwards particle p belongs at index destination[p]."""
+        for c in range(self.nx * self.ny):
+            self.cell_count[c] = 0
+        ti.loop_config(serialize=True)
+        for p in range(n):
+            c = self.cell_of(x[p])
+            cell = c[1] * self.nx + c[0]
+            self.particle_cell[p] = cell
+            self.destination[p] = self.cell_count[cell]
+            self.cell_count[cell] += 1
+        self.cell_start[0] = 0
+        ti.loop_config(serialize=True)
+        for c in range(self.nx * self.ny):
+            self.cell_start[c + 1] = self.cell_start[c] + self.cell_count[c]
+        for p in range(n):
+            self.destination[p] += self.cell_start[self.particle_cell[p]]
+
+    @ti.func
+    def for_each_neighbour(self, i, xi, task: ti.template(), ret: ti.template()):
+        """Call task(i, j, ret) for every binned j in the 3 x 3 cells around xi.
+
+        Cells are numbered row by row, so the three cells of a row are one index run."""
+        c = self.cell_of(xi)
+        first = ti.max(c[0] - 1, 0)
+        last = ti.min(c[0] + 1, self.nx - 1)
+        for row in range(ti.max(c[1] - 1, 0), ti.min(c[1] + 1, self.ny - 1) + 1):
+            for j in range(self.cell_start[row * self.nx + first], self.cell_start[row * self.nx + last + 1]):
+                task(i, j, ret)

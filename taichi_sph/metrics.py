@@ -1,0 +1,31 @@
+"""Figures of merit computed from particle states (NumPy): used by tests and benchmarks."""
+
+import numpy as np
+
+
+def roundness(x, bins=24):
+    """Min over max of the outline radius in `bins` angular sectors about the centroid.
+
+    1 for a disc of many particles; about 0.72 for the paper's 25 x 25 square."""
+    d = x - x.mean(axis=0)
+    angle = np.arctan2(d[:, 1], d[:, 0])
+    radius = np.hypot(d[:, 0], d[:, 1])
+    sector = ((angle + np.pi) / (2 * np.pi) * bins).astype(int) % bins
+    outline = np.zeros(bins)
+    np.maximum.at(outline, sector, radius)
+    return float(outline.min() / outline.max()) if outline.max() > 0 else 1.0
+
+
+def hydrostatic_error(x, p, rest_density, gravity, surface_height, margin):
+    """Relative RMS of p - rho0 g (H - y) over particles at least `margin` from the walls
+    and the surface, normalised by the pressure at the floor, rho0 g H."""
+    y = x[:, 1]
+    inner = (y > margin) & (y < surface_height - margin) & (x[:, 0] > margin) & (x[:, 0] < x[:, 0].max() - margin)
+    expected = rest_density * gravity * (surface_height - y[inner])
+    return float(np.sqrt(np.mean((p[inner] - expected) ** 2)) / (rest_density * gravity * surface_height))
+
+
+def density_error(rho, rest_density):
+    """(mean, max) of |rho - rho0| / rho0."""
+    e = np.abs(np.asarray(rho) - rest_density) / rest_density
+    return float(e.mean()), float(e.max())

@@ -1,0 +1,110 @@
+"""The physical and run parameters: one table of names shared by scene files, keyword
+overrides (`Simulation.from_scene(..., sigma=0.1)`) and the command line (`--set sigma=0.1`).
+"""
+
+import difflib
+from dataclasses import dataclass
+
+from .errors import ConfigError
+
+SURFACE_TENSION_MODELS = ("becker", "becker_paper", "brackbill", "none")
+
+
+@dataclass(frozen=True)
+class Param:
+    kind: type
+    low: float | None
+    high: float | None
+    unit: str
+    help: str
+    choices: tuple = ()
+    low_open: bool = False  # True: the value must be strictly above `low`
+
+
+PARAMS = {
+    "particles": Param(int, 1, 2_000_000, "", "fluid particles at the start; sets the particle spacing"),
+    "capacity": Param(int, 0, 4_000_000, "", "most fluid particles the run can hold (spills, drops); 0 = automatic"),
+    "surface_tension": Param(str, None, None, "", "surface-tension model", SURFACE_TENSION_MODELS),
+    "sigma": Param(float, 0.0, 1e3, "N/m", "surface tension coefficient (water: 0.0728)"),
+    "normal_threshold": Param(float, 0.0, 10.0, "", "Brackbill: apply the force where |grad c| h exceeds this"),
+    "support_factor": Param(float, 1.5, 4.0, "", "kernel support radius in particle spacings"),
+    "viscosity": Param(float, 0.0, 1e3, "m^2/s", "kinematic viscosity"),
+    "alpha": Param(float, 0.0, 10.0, "", "Monaghan artificial viscosity on approaching pairs (0 = off)"),
+    "sound_speed": Param(float, 0.0, 1e5, "m/s", "numerical speed of sound (Tait stiffness B = rho0 c^2 / 7)", low_open=True),
+    "rest_density": Param(float, 0.0, 1e5, "kg/m^3", "rest density rho0", low_open=True),
+    "gravity": Param(float, -1e4, 1e4, "m/s^2", "gravitational acceleration, pointing down the y axis"),
+    "time_step": Param(float, 0.0, 1.0, "s", "fixed time step; 0 = adaptive"),
+    "time_step_factor": Param(float, 0.0, 100.0, "", "scales every time-step limit (1 = the textbook limits)", low_open=True),
+    "duration": Param(float, 0.0, 1e5, "s", "simulated seconds a headless run covers", low_open=True),
+    "fps": Param(int, 1, 240, "1/s", "frames per simulated second in outputs"),
+}
+
+DEFAULTS = {
+    "particles": 2000,
+    "capacity": 0,
+    "surface_tension": "becker",
+    "sigma": 0.0728,
+    "normal_threshold": 0.1,
+    "support_factor": 2.0,
+    "viscosity": 1e-3,
+    "alpha": 0.05,
+    "sound_speed": 30.0,
+    "rest_density": 1000.0,
+    "gravity": 9.81,
+    "time_step": 0.0,
+    "time_step_factor": 1.0,
+    "duration": 3.0,
+    "fps": 30,
+}
+assert DEFAULTS.keys() == PARAMS.keys()
+
+
+def suggest(name, candidates):
+    """' (did you mean X?)' for the nearest candidate, or ''."""
+    close = difflib.get_close_matches(name, list(candidates), n=1, cutoff=0.5)
+    return f" (did you mean '{close[0]}'?)" if close else ""
+
+
+def coerce(name, value, where="parameter"):
+    """Check one parameter's name, type and range; return the value as its proper type.
+
+    Strings (from --set or a scene file) are converted; other types must match."""
+    if name not in PARAMS:
+        raise ConfigError(f"unknown {where} '{name}'{suggest(name, PARAMS)}; known: {', '.join(PARAMS)}")
+    spec = PARAMS[name]
+    value = _convert(name, value, spec)
+    if spec.choices and value not in spec.choices:
+        raise ConfigError(f"{name} = '{value}' is not one of {', '.join(spec.choices)}{suggest(str(value), spec.choices)}")
+    if spec.low is not None:
+        too_low = value <= spec.low if spec.low_open else value < spec.low
+        if too_low or value > spec.high:
+            bound = f"above {spec.low}" if spec.low_open else f"at least {spec.low}"
+            raise ConfigError(f"{name} = {value} is out of range: it must be {bound} and at most {spec.high} {spec.unit}".rstrip())
+    return value
+
+
+def _convert(name, value, spec):
+    if isinstance(value, str) and spec.kind is not str:
+        try:
+            return spec.kind(float(value)) if spec.kind is int and float(value).is_integer() else spec.kind(value)
+        except ValueError:
+            raise ConfigError(f"{name} = '{value}' is not a{'n integer' if spec.kind is int else ' number'}") from None
+    if spec.kind is float and isinstance(value, (int, float)) and not isinstance(value, bool):
+        value = float(value)
+        if value != value or value in (float("inf"), float("-inf")):
+            raise ConfigError(f"{name} = {value} is not a finite number")
+        return value
+    if spec.kind is int and isinstance(value, float) and value.is_integer():
+        return int(value)
+    if not isinstance(value, spec.kind) or isinstance(value, bool):
+        raise ConfigError(f"{name} = {value!r} has the wrong type: expected {spec.kind.__name__}")
+    return value
+
+
+def parse_assignment(text):
+    """'KEY=VALUE' from --set -> (name, value), checked."""
+    key, sep, raw = text.partition("=")
+    if not sep or not key.strip() or not raw.strip():
+        raise ConfigError(f"--set '{text}' is malformed: expected KEY=VALUE, for example --set sigma=0.05")
+    name = key.strip()
+    return name, coerce(name, raw.strip(), where="--set name")

@@ -1,0 +1,220 @@
+"""Scenes: TOML files in assets/scenes/, loaded, validated and laid out as particles.
+
+A scene file has a top-level `name` and `description` and these tables (SI units):
+  [domain]   size = [w, h] (the box [0, w] x [0, h]); walls = true|false
+  [[fluid]]  min, max (a rectangle of water at the start), velocity (optional)
+  [[solid]]  min, max (a rectangle of wall inside the domain: a bucket's floor or side)
+  [emitter]  position, velocity, width, start, stop (optional: a stream pouring in)
+  [params]   any name from params.PARAMS
+  [render]   size = [width, height] in pixels
+"""
+
+import math
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+from .errors import ConfigError
+from .params import PARAMS, coerce, suggest
+
+try:
+    import tomllib
+except ModuleNotFoundError:  # Python 3.10
+    import tomli as tomllib
+
+SCENE_DIR = Path(__file__).resolve().parent.parent / "assets" / "scenes"
+
+TABLE_KEYS = {
+    "domain": {"size": "pair", "walls": bool},
+    "fluid": {"min": "pair", "max": "pair", "velocity": "pair"},
+    "solid": {"min": "pair", "max": "pair"},
+    "emitter": {"position": "pair", "velocity": "pair", "width": float, "start": float, "stop": float},
+    "render": {"size": "pair"},
+}
+TOP_KEYS = {"name", "description", "params", *TABLE_KEYS}
+
+
+@dataclass(frozen=True)
+class Box:
+    min: tuple
+    max: tuple
+
+    @property
+    def area(self):
+        return (self.max[0] - self.min[0]) * (self.max[1] - self.min[1])
+
+    def overlaps(self, other):
+        return all(self.min[k] < other.max[k] and other.min[k] < self.max[k] for k in (0, 1))
+
+
+@dataclass(frozen=True)
+class Emitter:
+    """A nozzle of the given width pouring a stream at `velocity` between `start` and `stop`."""
+
+    position: tuple
+    velocity: tuple
+    width: float
+    start: float
+    stop: float
+
+    @property
+    def speed(self):
+        return math.hypot(*self.velocity)
+
+
+@dataclass(frozen=True)
+class Scene:
+    name: str
+    description: str
+    domain: tuple
+    walls: bool
+    fluid: tuple  # of (Box, velocity)
+    solids: tuple  # of Box
+    emitter: Emitter | None
+    params: dict = field(default_factory=dict)
+    render_size: tuple = (480, 360)
+
+    @classmethod
+    def load(cls, name_or_path):
+        """A scene by name (assets/scenes/NAME.toml) or by path to a .toml file."""
+        path = Path(name_or_path)
+        if path.suffix != ".toml":
+            path = SCENE_DIR / f"{name_or_path}.toml"
+            if not path.is_file():
+                raise ConfigError(f"unknown scene '{name_or_path}'{suggest(str(name_or_path), available())}; known: {', '.join(available())}")
+        if not path.is_file():
+            raise ConfigError(f"scene file '{path}' does not exist")
+        try:
+            data = tomllib.loads(path.read_text())
+        except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
+            raise ConfigError(f"scene file '{path}' is not valid TOML: {err}") from None
+        return cls.from_dict(data, source=str(path))
+
+    @classmethod
+    def from_dict(cls, data, source="scene"):
+        _check_keys(data, TOP_KEYS, source)
+        domain = _table(data, "domain", source, required=True)
+        fluid = [_table(t, None, f"{source} [[fluid]]") for t in _list(data, "fluid", source)]
+        solids = [_table(t, None, f"{source} [[solid]]", kind="solid") for t in _list(data, "solid", source)]
+        emitter = _table(data, "emitter", source) if "emitter" in data else None
+        render = _table(data, "render", source) if "render" in data else {}
+        params = data.get("params", {})
+        if not isinstance(params, dict):
+            raise ConfigError(f"{source}: [params] must be a table")
+        scene = cls(
+            name=str(data.get("name", Path(source).stem)),
+            description=str(data.get("description", "")),
+            domain=_positive_pair(domain["size"], f"{source}: domain.size"),
+            walls=domain.get("walls", True),
+            fluid=tuple((Box(t["min"], t["max"]), t.get("velocity", (0.0, 0.0))) for t in fluid),
+            solids=tuple(Box(t["min"], t["max"]) for t in solids),
+            emitter=Emitter(**{"start": 0.0, "stop": math.inf, **emitter}) if emitter is not None else None,
+            params={k: coerce(k, v, where=f"parameter in {source} [params]") for k, v in params.items()},
+            render_size=tuple(int(v) for v in render.get("size", (480, 360))),
+        )
+        scene.validate(source)
+        return scene
+
+    def with_params(self, **overrides):
+        """A copy with parameters overridden (checked by name, type and range)."""
+        checked = {k: coerce(k, v) for k, v in overrides.items() if v is not None}
+        return replace(self, params={**self.params, **checked})
+
+    def validate(self, source):
+        w, h = self.domain
+        inside = Box((0.0, 0.0), (w, h))
+        for box, _ in self.fluid:
+            _check_box(box, inside, f"{source}: fluid block {box.min}..{box.max}")
+            for solid in self.solids:
+                if box.overlaps(solid):
+                    raise ConfigError(f"{source}: fluid block {box.min}..{box.max} overlaps the solid {solid.min}..{solid.max}")
+        for solid in self.solids:
+            _check_box(solid, inside, f"{source}: solid {solid.min}..{solid.max}")
+        if self.emitter is not None:
+            e = self.emitter
+            if not (0 < e.position[0] < w and 0 < e.position[1] < h):
+                raise ConfigError(f"{source}: emitter position {e.position} is outside the domain")
+            if e.width <= 0 or e.speed <= 0 or e.stop <= e.start:
+                raise ConfigError(f"{source}: the emitter needs width > 0, a non-zero velocity and stop > start")
+        if not self.fluid and self.emitter is None:
+            raise ConfigError(f"{source}: the scene has no [[fluid]] block and no [emitter]")
+        if min(self.render_size) < 16 or max(self.render_size) > 4096:
+            raise ConfigError(f"{source}: render.size {self.render_size} must be between 16 and 4096 pixels")
+
+    def fluid_area(self, duration):
+        """Area of water the scene holds by `duration`: its blocks plus what the emitter pours."""
+        area = sum(box.area for box, _ in self.fluid)
+        if self.emitter is not None:
+            e = self.emitter
+            area += e.width * e.speed * max(0.0, min(e.stop, duration) - e.start)
+        return area
+
+
+def available():
+    """Names of the scenes shipped in assets/scenes."""
+    return sorted(p.stem for p in SCENE_DIR.glob("*.toml"))
+
+
+def _check_keys(data, allowed, where):
+    for key in data:
+        if key not in allowed:
+            raise ConfigError(f"{where}: unknown key '{key}'{suggest(key, allowed)}")
+
+
+def _list(data, key, source):
+    value = data.get(key, [])
+    if not isinstance(value, list) or not all(isinstance(t, dict) for t in value):
+        raise ConfigError(f"{source}: '{key}' must be an array of tables ([[{key}]])")
+    return value
+
+
+def _table(data, key, where, required=False, kind=None):
+    """Check one table's keys and value types; `key` None means data is the table itself."""
+    name = kind or (key if key is not None else "fluid")
+    table = data if key is None else data.get(key)
+    if table is None:
+        if required:
+            raise ConfigError(f"{where}: missing table [{key}]")
+        return {}
+    if not isinstance(table, dict):
+        raise ConfigError(f"{where}: '{key}' must be a table")
+    spec = TABLE_KEYS[name]
+    _check_keys(table, spec, f"{where}" if key is None else f"{where} [{key}]")
+    out = {}
+    for k, v in table.items():
+        label = f"{where}: {name}.{k}"
+        if spec[k] == "pair":
+            out[k] = _pair(v, label)
+        elif spec[k] is float:
+            if isinstance(v, bool) or not isinstance(v, (int, float)):
+                raise ConfigError(f"{label} = {v!r} must be a number")
+            out[k] = float(v)
+        elif not isinstance(v, spec[k]):
+            raise ConfigError(f"{label} = {v!r} must be {spec[k].__name__}")
+        else:
+            out[k] = v
+    for k in ("min", "max") if name in ("fluid", "solid") else ("position", "velocity", "width") if name == "emitter" else ():
+        if k not in out:
+            raise ConfigError(f"{where}: {name} is missing '{k}'")
+    if name == "domain" and "size" not in out:
+        raise ConfigError(f"{where}: [domain] is missing 'size'")
+    return out
+
+
+def _pair(value, label):
+    if (not isinstance(value, list) or len(value) != 2
+            or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)):
+        raise ConfigError(f"{label} = {value!r} must be a pair of numbers, like [0.5, 1.0]")
+    return (float(value[0]), float(value[1]))
+
+
+def _positive_pair(pair, label):
+    if min(pair) <= 0:
+        raise ConfigError(f"{label} = {list(pair)} must be positive")
+    return pair
+
+
+def _check_box(box, inside, label):
+    if not (box.min[0] < box.max[0] and box.min[1] < box.max[1]):
+        raise ConfigError(f"{label}: min must be below max on both axes")
+    if box.min[0] < inside.min[0] or box.min[1] < inside.min[1] or box.max[0] > inside.max[0] or box.max[1] > inside.max[1]:
+        raise ConfigError(f"{label} is not inside the domain {inside.max}")

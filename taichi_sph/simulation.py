@@ -1,0 +1,216 @@
+"""The public API: a scene, laid out as particles, advanced in time.
+
+    sim = Simulation.from_scene("dam_break", particles=4000, surface_tension="none")
+    sim.advance(0.1)
+    s = sim.state()   # s["x"], s["v"], s["rho"], s["p"]
+"""
+
+import math
+import sys
+
+import numpy as np
+
+from . import reference, runtime, surface_tension as st, timestep
+from .errors import ConfigError, SimulationDiverged
+from .params import DEFAULTS, coerce
+from .scene import Scene
+
+# Parameters that change the particle layout: they take effect at the next reset().
+LAYOUT_PARAMS = ("particles", "capacity", "support_factor", "rest_density")
+
+
+class Simulation:
+    """One run of one scene. Build with `from_scene`; `advance` moves simulated time."""
+
+    def __init__(self, scene, arch=None):
+        self.arch = runtime.init(arch)
+        # Taichi-dependent modules import after ti.init has been decided
+        from .boundaries import WallGuard, sample_boundaries
+        from .grid import NeighbourGrid
+        from .kernels import SmoothingKernels
+        from .particles import BoundaryParticles, FluidParticles
+        from .solver import STATS, WCSPHSolver
+
+        self.scene = scene
+        self.params = {**DEFAULTS, **scene.params}
+        p = self.params
+        self.duration = p["duration"]
+        self.spacing = math.sqrt(scene.fluid_area(self.duration) / p["particles"])
+        self.support_radius = p["support_factor"] * self.spacing
+        self.mass = p["rest_density"] / reference.lattice_sum(reference.spiky, self.spacing, self.support_radius)
+
+        initial_x, initial_v = self._fluid_lattice()
+        self._initial = (initial_x, initial_v)
+        self.capacity = p["capacity"] or self._automatic_capacity(len(initial_x))
+        if self.capacity < len(initial_x):
+            raise ConfigError(f"capacity = {self.capacity} is below the scene's {len(initial_x)} starting particles")
+
+        walls_x, walls_volume = sample_boundaries(scene.domain, scene.walls, scene.solids, self.spacing, self.support_radius)
+        band = math.ceil(self.support_radius / self.spacing) * self.spacing if scene.walls else 0.0
+        w, h = scene.domain
+        self.kernels = SmoothingKernels(self.support_radius)
+        self.fluid = FluidParticles(self.capacity)
+        self.boundary = BoundaryParticles(walls_x, walls_volume * self.mass / self.spacing**2)
+        fluid_grid = NeighbourGrid((0.0, 0.0), (w, h), self.support_radius, self.capacity)
+        boundary_grid = NeighbourGrid((-band, -band), (w + 2 * band, h + 2 * band), self.support_radius, self.boundary.count)
+        self.boundary.sort_into(boundary_grid)
+        self.guard = WallGuard(scene.domain, scene.solids)
+        self.solver = WCSPHSolver(self.fluid, self.boundary, fluid_grid, boundary_grid, self.kernels, self.guard)
+        self._stat_names = STATS
+        self.reset()
+
+    @classmethod
+    def from_scene(cls, scene="bucket", arch=None, **overrides):
+        """A simulation of a scene (a name in assets/scenes, a .toml path, or a Scene),
+        with parameter overrides by the names in params.PARAMS."""
+        if not isinstance(scene, Scene):
+            scene = Scene.load(scene)
+        return cls(scene.with_params(**overrides), arch=arch)
+
+    # --- set-up -----------------------------------------------------------------------
+    def _fluid_lattice(self):
+        from .boundaries import lattice
+
+        xs, vs = [], []
+        for box, velocity in self.scene.fluid:
+            x, _ = lattice(box.min, box.max, self.spacing)
+            xs.append(x)
+            vs.append(np.tile(velocity, (len(x), 1)))
+        if not xs:
+            return np.zeros((0, 2)), np.zeros((0, 2))
+        return np.concatenate(xs), np.concatenate(vs)
+
+    def _automatic_capacity(self, initial):
+        emitted = 0
+        if self.scene.emitter is not None:
+            emitted = self.params["particles"] - initial
+        return max(1, int(1.1 * (initial + max(0, emitted)) + 64))
+
+    def reset(self):
+        """Back to the scene's first frame, keeping the parameters in force."""
+        self.time, self.steps = 0.0, 0
+        self.fluid.clear()
+        self.fluid.append(*self._initial)
+        self.guard.hits[None] = 0
+        self.binding_limit = None
+        self.max_speed = float(np.max(np.linalg.norm(self._initial[1], axis=1), initial=0.0))
+        self.max_acceleration = abs(self.params["gravity"])
+        self._emitted_length = 0.0
+        self._warned_fixed_step = False
+        self._apply_coefficients()
+
+    def _apply_coefficients(self):
+        p, c = self.params, self.solver.c
+        self.model = st.MODEL_IDS[p["surface_tension"]]
+        c.mass[None] = self.mass
+        c.rest_density[None] = p["rest_density"]
+        c.stiffness[None] = p["rest_density"] * p["sound_speed"] ** 2 / 7.0  # eq. 8: B = rho0 c^2 / 7
+        c.dynamic_viscosity[None] = p["viscosity"] * p["rest_density"]
+        c.cohesion[None] = st.cohesion_coefficient(self.model, p["sigma"], p["rest_density"], self.spacing, self.support_radius)
+        c.sigma[None] = p["sigma"]
+        c.normal_threshold[None] = p["normal_threshold"] / self.support_radius
+        c.gravity[None] = p["gravity"]
+        c.artificial_viscosity[None] = p["alpha"] * 0.5 * self.support_radius * p["sound_speed"]  # alpha h c
+
+    def set_param(self, name, value):
+        """Change one parameter live (the same names and checks as scene files and --set).
+
+        Layout parameters (particles, capacity, support_factor, rest_density) need a new
+        Simulation; changing them here raises ConfigError."""
+        value = coerce(name, value)
+        if name in LAYOUT_PARAMS and value != self.params[name]:
+            raise ConfigError(f"{name} changes the particle layout: build a new Simulation to change it")
+        self.params[name] = value
+        if name == "duration":
+            self.duration = value
+        self._apply_coefficients()
+
+    # --- time stepping ----------------------------------------------------------------
+    def time_step_limits(self):
+        """Dict of limit name -> seconds for the current state."""
+        p = self.params
+        return timestep.limits(0.5 * self.support_radius, p["sound_speed"], self.max_speed, p["viscosity"],
+                               self.max_acceleration, p["rest_density"], p["sigma"], self.model != st.NONE,
+                               p["time_step_factor"])
+
+    def _next_time_step(self):
+        dt, self.binding_limit = timestep.choose(self.time_step_limits())
+        fixed = self.params["time_step"]
+        if fixed > 0:
+            if fixed > dt and not self._warned_fixed_step:
+                print(f"warning: time_step {fixed:g} s exceeds the {self.binding_limit} limit {dt:.3g} s", file=sys.stderr)
+                self._warned_fixed_step = True
+            dt, self.binding_limit = fixed, "fixed"
+        return dt
+
+    def step(self, dt=None):
+        """Take one time step (of dt seconds, or the adaptive one); returns dt."""
+        dt = self._next_time_step() if dt is None else dt
+        self._emit(dt)
+        self.solver.c.dt[None] = dt
+        self.solver.step(self.model, self.params["gravity"] != 0.0)
+        self.time += dt
+        self.steps += 1
+        self._check_stats()
+        return dt
+
+    def advance(self, seconds):
+        """Advance simulated time by `seconds`, taking as many steps as needed."""
+        target = self.time + seconds
+        while target - self.time > 1e-9 * max(1.0, target):
+            dt = self._next_time_step()
+            remaining = target - self.time
+            # stretch or split the last steps so that none is a sliver
+            if remaining < 1.5 * dt:
+                dt = remaining if remaining <= dt else 0.5 * remaining
+            self.step(dt)
+
+    def _check_stats(self):
+        stats = dict(zip(self._stat_names, self.solver.stats[None].to_numpy().tolist()))
+        self.max_speed, self.max_acceleration = stats["max_speed"], stats["max_acceleration"]
+        self.max_density_ratio = stats["max_density_ratio"]
+        if stats["non_finite"] > 0 or not math.isfinite(self.max_speed):
+            self._diverged("velocity", "a velocity became NaN or infinite",
+                           "lower time_step_factor or raise sound_speed")
+        if self.max_speed > self.params["sound_speed"]:
+            self._diverged("speed", f"a particle moves at {self.max_speed:.3g} m/s, faster than sound_speed "
+                           f"{self.params['sound_speed']:g} m/s", "raise sound_speed or lower time_step_factor")
+
+    def _diverged(self, quantity, what, fix):
+        raise SimulationDiverged(f"simulation diverged at t = {self.time:.4f} s: {what} "
+                                 f"(model {self.params['surface_tension']}); {fix}", quantity, self.time)
+
+    # --- particles in and out ---------------------------------------------------------
+    def add_particles(self, x, v=None):
+        """Add fluid particles at positions x (k, 2) with velocities v; returns how many fitted."""
+        x = np.asarray(x, np.float64).reshape(-1, 2)
+        v = np.zeros_like(x) if v is None else np.broadcast_to(np.asarray(v, np.float64), x.shape)
+        return self.fluid.append(x, v)
+
+    def _emit(self, dt):
+        e = self.scene.emitter
+        if e is None or not (e.start <= self.time < e.stop):
+            return
+        self._emitted_length += e.speed * dt
+        direction = np.array(e.velocity) / e.speed
+        across = np.array([-direction[1], direction[0]])
+        count = max(1, int(round(e.width / self.spacing)))
+        offsets = (np.arange(count) - 0.5 * (count - 1)) * self.spacing
+        while self._emitted_length >= self.spacing:
+            self._emitted_length -= self.spacing
+            row = np.array(e.position) + offsets[:, None] * across + self._emitted_length * direction
+            self.add_particles(row, e.velocity)
+
+    @property
+    def particle_count(self):
+        return self.fluid.count
+
+    def state(self):
+        """NumPy arrays of the fluid particles in id order: x (N, 2) m, v (N, 2) m/s,
+        rho (N,) kg/m^3, p (N,) Pa. rho and p are those of the last density pass."""
+        return self.fluid.arrays()
+
+    @property
+    def guard_hits(self):
+        """How many times a particle had to be stopped at a wall face by the guard."""
+        return int(self.guard.hits[None])

@@ -1,0 +1,181 @@
+"""The weakly compressible SPH passes of one time step.
+
+A step is: bin and reorder the fluid (grid.py), the density pass (eqs. 5 and 8), the
+colour-field pass when Brackbill is on, and one force pass that also integrates
+(symplectic Euler). Choices that a scene fixes (surface-tension model, gravity on or
+off, boundaries present) are compile-time switches, so what a run does not use is not
+compiled; values a user may change live (sigma, viscosity, sound speed, gravity) sit in
+0-D fields and change without a recompile.
+"""
+
+import taichi as ti
+
+from . import surface_tension as st
+from .surface_tension import ColourField
+
+STATS = ("max_speed", "max_acceleration", "max_density_ratio", "non_finite")
+
+
+@ti.data_oriented
+class Coefficients:
+    """Run-time constants of the passes, in SI units."""
+
+    def __init__(self):
+        names = ("mass", "rest_density", "stiffness", "dynamic_viscosity", "cohesion", "sigma",
+                 "normal_threshold", "gravity", "dt", "artificial_viscosity")
+        for name in names:
+            setattr(self, name, ti.field(ti.f32, shape=()))
+
+
+@ti.data_oriented
+class WCSPHSolver:
+    """Density, pressure, forces and integration over fluid and boundary particles."""
+
+    def __init__(self, fluid, boundary, fluid_grid, boundary_grid, kernels, guard):
+        self.fluid, self.boundary, self.guard = fluid, boundary, guard
+        self.fluid_grid, self.boundary_grid, self.kernels = fluid_grid, boundary_grid, kernels
+        self.has_boundary = boundary.count > 0
+        self.c = Coefficients()
+        self.colour = ColourField(fluid, fluid_grid, kernels)
+        self.stats = ti.Vector.field(len(STATS), ti.f32, shape=())
+
+    def step(self, model, gravity_on):
+        """One time step of length c.dt with surface-tension model id `model`."""
+        n = self.fluid.count
+        self.fluid_grid.bin(self.fluid.x_next, n)
+        self.fluid.scatter(self.fluid_grid.destination, n)
+        self.density_pass(n)
+        if self.has_boundary:
+            self.boundary_pressure_pass(self.boundary.count)
+        if model == st.BRACKBILL:
+            self.colour.compute(self.c.mass[None], n)
+        self.force_pass(n, model, gravity_on)
+
+    # --- density and pressure -------------------------------------------------------
+    @ti.kernel
+    def density_pass(self, n: ti.i32):
+        """rho_i = sum_j m_j W_ij over fluid and boundary (eq. 5); Tait pressure (eq. 8)."""
+        self.stats[None] = ti.Vector([0.0, 0.0, 0.0, 0.0])
+        for i in range(n):
+            xi = self.fluid.x[i]
+            rho = 0.0
+            self.fluid_grid.for_each_neighbour(i, xi, self._fluid_density, rho)
+            if ti.static(self.has_boundary):
+                self.boundary_grid.for_each_neighbour(i, xi, self._boundary_density, rho)
+            self.fluid.rho[i] = rho
+            ratio = rho / self.c.rest_density[None]
+            # Tait, eq. 8, B = rho0 c^2 / 7. Clamped at 0: free-surface particles lack
+            # neighbours, and negative pressure there would clump them (tensile instability).
+            self.fluid.p[i] = ti.max(self.c.stiffness[None] * (ratio**7 - 1.0), 0.0)
+            ti.atomic_max(self.stats[None][2], ratio)
+
+    @ti.func
+    def _fluid_density(self, i, j, rho: ti.template()):
+        dx = self.fluid.x[i] - self.fluid.x[j]
+        rho += self.c.mass[None] * self.kernels.spiky(dx.norm())
+
+    @ti.func
+    def _boundary_density(self, i, j, rho: ti.template()):
+        dx = self.fluid.x[i] - self.boundary.x[j]
+        rho += self.boundary.mass[j] * self.kernels.spiky(dx.norm())
+
+    # --- wall pressure ------------------------------------------------------------------
+    @ti.kernel
+    def boundary_pressure_pass(self, nb: ti.i32):
+        """Adami et al. 2012, eq. 27: wall pressure extrapolated from the fluid, with the
+        hydrostatic correction, p_b = sum_f (p_f + rho_f g (y_f - y_b)) W_bf / sum_f W_bf;
+        the wall density follows from inverting eq. 8."""
+        for b in range(nb):
+            acc = ti.Vector([0.0, 0.0])
+            self.fluid_grid.for_each_neighbour(b, self.boundary.x[b], self._extrapolate_pressure, acc)
+            p = 0.0
+            if acc[1] > 0.0:
+                p = ti.max(acc[0] / acc[1], 0.0)
+            self.boundary.p[b] = p
+            self.boundary.rho[b] = self.c.rest_density[None] * (p / self.c.stiffness[None] + 1.0) ** (1.0 / 7.0)
+
+    @ti.func
+    def _extrapolate_pressure(self, b, f, acc: ti.template()):
+        dx = self.boundary.x[b] - self.fluid.x[f]
+        w = self.kernels.density(dx.dot(dx))
+        acc += w * ti.Vector([self.fluid.p[f] - self.fluid.rho[f] * self.c.gravity[None] * dx[1], 1.0])
+
+    # --- forces and integration -----------------------------------------------------
+    @ti.kernel
+    def force_pass(self, n: ti.i32, model: ti.template(), gravity_on: ti.template()):
+        """Accelerations (eqs. 1-2) and a symplectic Euler step into x_next, v_next."""
+        dt = self.c.dt[None]
+        for i in range(n):
+            xi, vi = self.fluid.x[i], self.fluid.v[i]
+            a = ti.Vector([0.0, 0.0])
+            self.fluid_grid.for_each_neighbour(i, xi, ti.static(self._fluid_force(model)), a)
+            if ti.static(self.has_boundary):
+                self.boundary_grid.for_each_neighbour(i, xi, self._boundary_force, a)
+            if ti.static(model == st.BRACKBILL):
+                a += self.colour.acceleration(i, self.fluid.rho[i], self.c.sigma[None], self.c.normal_threshold[None])
+            if ti.static(gravity_on):
+                a[1] -= self.c.gravity[None]
+            v_new = vi + dt * a
+            x_new, v_new = self.guard.enforce(xi, xi + dt * v_new, v_new)
+            self.fluid.x_next[i] = x_new
+            self.fluid.v_next[i] = v_new
+            self.fluid.id_next[i] = self.fluid.id[i]
+            speed = v_new.norm()
+            ti.atomic_max(self.stats[None][0], speed)
+            ti.atomic_max(self.stats[None][1], a.norm())
+            if not (speed < 1e30):  # NaN compares false
+                self.stats[None][3] += 1.0
+
+    def _fluid_force(self, model):
+        """The fluid-fluid pair task, specialised for one surface-tension model."""
+        kernels, c, fluid = self.kernels, self.c, self.fluid
+
+        @ti.func
+        def pair(i, j, a: ti.template()):
+            dx = fluid.x[i] - fluid.x[j]
+            r2 = dx.dot(dx)
+            if r2 < kernels.h2[None]:
+                r = ti.sqrt(r2)
+                rho_i, rho_j = fluid.rho[i], fluid.rho[j]
+                # pressure: Monaghan's symmetric form of eq. 9's gradient (conserves momentum),
+                # plus Monaghan's artificial viscosity on approaching pairs (B&T 2007, eq. 10)
+                pressure = fluid.p[i] / rho_i**2 + fluid.p[j] / rho_j**2
+                pressure += self._artificial_viscosity(dx, r2, fluid.v[i] - fluid.v[j], rho_i + rho_j)
+                a -= c.mass[None] * pressure * kernels.spiky_gradient(dx, r)
+                # viscosity, eq. 10 as Mueller 2003: mu / rho_i sum m_j (v_j - v_i) / rho_j lap W
+                a += (c.dynamic_viscosity[None] * c.mass[None] / (rho_i * rho_j) * kernels.viscosity_laplacian(r)
+                      * (fluid.v[j] - fluid.v[i]))
+                if ti.static(model in (st.BECKER, st.BECKER_PAPER)):
+                    # cohesion, eq. 12: a_i = -k sum_j (x_i - x_j) W (equal masses)
+                    a -= c.cohesion[None] * st.cohesion_kernel(kernels, model, r2, r) * dx
+
+        return pair
+
+    @ti.func
+    def _artificial_viscosity(self, dx, r2, dv, rho_sum):
+        """Pi_ij = -nu (v_ij . x_ij) / (r^2 + 0.01 h^2), nu = 2 alpha h c / (rho_i + rho_j),
+        for approaching pairs only: it damps the acoustic noise of the stiff Tait EOS."""
+        approach = dv.dot(dx)
+        pi = 0.0
+        if approach < 0.0:
+            h = 0.5 * self.kernels.h[None]
+            nu = 2.0 * self.c.artificial_viscosity[None] / rho_sum
+            pi = -nu * approach / (r2 + 0.01 * h * h)
+        return pi
+
+    @ti.func
+    def _boundary_force(self, i, j, a: ti.template()):
+        """Wall particle j on fluid i: its extrapolated pressure in the symmetric form, and a
+        no-slip viscous drag."""
+        dx = self.fluid.x[i] - self.boundary.x[j]
+        r2 = dx.dot(dx)
+        if r2 < self.kernels.h2[None]:
+            r = ti.sqrt(r2)
+            rho_i = self.fluid.rho[i]
+            mb = self.boundary.mass[j]
+            rho_b = self.boundary.rho[j]
+            pressure = self.fluid.p[i] / rho_i**2 + self.boundary.p[j] / rho_b**2
+            pressure += self._artificial_viscosity(dx, r2, self.fluid.v[i], rho_i + rho_b)
+            a -= mb * pressure * self.kernels.spiky_gradient(dx, r)
+            a -= (self.c.dynamic_viscosity[None] * mb / (rho_i * rho_i) * self.kernels.viscosity_laplacian(r)
+                  * self.fluid.v[i])
