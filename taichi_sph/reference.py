@@ -75,6 +75,19 @@ def lattice_sum(kernel, spacing, h):
     return float(np.sum(kernel(np.hypot(gx, gy), h)))
 
 
+def gradient_normalisation(gradient, spacing, h, volume):
+    """-(1/2) sum_j V grad W(x_ij) . x_ij over a square lattice: 1 for an exact gradient.
+
+    SPH's pressure force is only as right as this sum; with the peaked spiky kernel at
+    h = 2 dx and the calibrated particle volume it is 0.70, so forces are rescaled by its
+    inverse (the constant, lattice-calibrated form of Bonet & Lok's gradient correction)."""
+    reach = int(math.ceil(h / spacing)) + 1
+    k = np.arange(-reach, reach + 1) * spacing
+    gx, gy = np.meshgrid(k, k)
+    offsets = np.stack([gx.ravel(), gy.ravel()], axis=1)
+    return float(-0.5 * volume * np.sum(gradient(offsets, h) * offsets))
+
+
 def radial_moment(kernel, h, power, samples=20001):
     """Integral of r^power kernel(r) dr over [0, h) by the trapezoid rule (kernels may jump at h)."""
     r = np.linspace(0.0, h, samples)[:-1]

@@ -37,7 +37,11 @@ class Simulation:
         self.duration = p["duration"]
         self.spacing = math.sqrt(scene.fluid_area(self.duration) / p["particles"])
         self.support_radius = p["support_factor"] * self.spacing
+        # density by eq. 5 with the spiky kernel of eq. 9 (see solver.py); mass calibrated so
+        # that a lattice at rest starts at the rest density
         self.mass = p["rest_density"] / reference.lattice_sum(reference.spiky, self.spacing, self.support_radius)
+        self.gradient_scale = 1.0 / reference.gradient_normalisation(
+            reference.spiky_gradient, self.spacing, self.support_radius, self.mass / p["rest_density"])
 
         initial_x, initial_v = self._fluid_lattice()
         self._initial = (initial_x, initial_v)
@@ -103,6 +107,7 @@ class Simulation:
         p, c = self.params, self.solver.c
         self.model = st.MODEL_IDS[p["surface_tension"]]
         c.mass[None] = self.mass
+        c.gradient_scale[None] = self.gradient_scale
         c.rest_density[None] = p["rest_density"]
         c.stiffness[None] = p["rest_density"] * p["sound_speed"] ** 2 / 7.0  # eq. 8: B = rho0 c^2 / 7
         c.dynamic_viscosity[None] = p["viscosity"] * p["rest_density"]

@@ -22,7 +22,7 @@ class Coefficients:
 
     def __init__(self):
         names = ("mass", "rest_density", "stiffness", "dynamic_viscosity", "cohesion", "sigma",
-                 "normal_threshold", "gravity", "dt", "artificial_viscosity")
+                 "normal_threshold", "gravity", "dt", "artificial_viscosity", "gradient_scale")
         for name in names:
             setattr(self, name, ti.field(ti.f32, shape=()))
 
@@ -141,7 +141,7 @@ class WCSPHSolver:
                 # plus Monaghan's artificial viscosity on approaching pairs (B&T 2007, eq. 10)
                 pressure = fluid.p[i] / rho_i**2 + fluid.p[j] / rho_j**2
                 pressure += self._artificial_viscosity(dx, r2, fluid.v[i] - fluid.v[j], rho_i + rho_j)
-                a -= c.mass[None] * pressure * kernels.spiky_gradient(dx, r)
+                a -= c.gradient_scale[None] * c.mass[None] * pressure * kernels.spiky_gradient(dx, r)
                 # viscosity, eq. 10 as Mueller 2003: mu / rho_i sum m_j (v_j - v_i) / rho_j lap W
                 a += (c.dynamic_viscosity[None] * c.mass[None] / (rho_i * rho_j) * kernels.viscosity_laplacian(r)
                       * (fluid.v[j] - fluid.v[i]))
@@ -176,6 +176,6 @@ class WCSPHSolver:
             rho_b = self.boundary.rho[j]
             pressure = self.fluid.p[i] / rho_i**2 + self.boundary.p[j] / rho_b**2
             pressure += self._artificial_viscosity(dx, r2, self.fluid.v[i], rho_i + rho_b)
-            a -= mb * pressure * self.kernels.spiky_gradient(dx, r)
+            a -= self.c.gradient_scale[None] * mb * pressure * self.kernels.spiky_gradient(dx, r)
             a -= (self.c.dynamic_viscosity[None] * mb / (rho_i * rho_i) * self.kernels.viscosity_laplacian(r)
                   * self.fluid.v[i])

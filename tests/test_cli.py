@@ -1,0 +1,80 @@
+"""The command line: a headless GIF, and one clear message for every bad input."""
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import imageio.v3 as iio
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def run(*args, cwd=ROOT):
+    env = {**os.environ, "TI_SKIP_VERSION_CHECK": "ON"}
+    return subprocess.run([sys.executable, str(ROOT / "main.py"), *args], cwd=cwd, env=env,
+                          capture_output=True, text=True, timeout=600)
+
+
+def test_headless_gif_has_the_frames_and_they_change(tmp_path):
+    out = tmp_path / "drop.gif"
+    dump = tmp_path / "drop.npz"
+    result = run("--headless", "--scene", "dam_break", "--particles", "300", "--duration", "0.2", "--fps", "20",
+                 "--size", "160x96", "--out", str(out), "--dump", str(dump), "--quiet")
+    assert result.returncode == 0, result.stderr
+    frames = iio.imread(out)
+    assert frames.shape == (5, 96, 160, 3)  # t = 0 and four more
+    assert np.abs(frames[0].astype(int) - frames[-1].astype(int)).mean() > 1.0
+    summary = result.stdout.strip().splitlines()[-1]
+    assert "300 particles" in summary or "particles" in summary and "steps/s" in summary
+    data = np.load(dump)
+    assert data["x"].shape[0] == 5 and np.allclose(data["time"], [0, 0.05, 0.1, 0.15, 0.2])
+
+
+def test_png_is_one_frame(tmp_path):
+    out = tmp_path / "last.png"
+    result = run("--headless", "--scene", "drop", "--duration", "0.02", "--size", "64x64", "--out", str(out), "--quiet")
+    assert result.returncode == 0, result.stderr
+    assert iio.imread(out).shape == (64, 64, 3)
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--scene", "buckt"], "unknown scene 'buckt' (did you mean 'bucket'?)"),
+    (["--model", "marangoni"], "invalid choice: 'marangoni'"),
+    (["--particles", "-5"], "particles = -5 is out of range"),
+    (["--fps", "0"], "fps = 0 is out of range"),
+    (["--set", "sigmaa=0.1"], "unknown --set name 'sigmaa' (did you mean 'sigma'?)"),
+    (["--set", "sigma"], "--set 'sigma' is malformed"),
+    (["--set", "sigma=abc"], "sigma = 'abc' is not a number"),
+    (["--size", "12x"], "--size '12x' must be WIDTHxHEIGHT"),
+    (["--arch", "gpu"], "invalid choice: 'gpu'"),
+    (["--out", "OUT.avi"], "unsupported extension '.avi'"),
+    (["--out", "/nonexistent/dir/x.gif"], "folder '/nonexistent/dir' does not exist"),
+])
+def test_bad_input_gives_one_clear_message(tmp_path, args, message):
+    argv = ["--headless", *args] + ([] if "--out" in args else ["--out", str(tmp_path / "x.gif")])
+    result = run(*argv, cwd=tmp_path)
+    assert result.returncode == 2
+    assert "Traceback" not in result.stderr
+    assert message in result.stderr
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_scene_file_typo_is_named_with_a_suggestion(tmp_path):
+    scene = (ROOT / "assets" / "scenes" / "drop.toml").read_text().replace("[domain]", "[domian]")
+    path = tmp_path / "typo.toml"
+    path.write_text(scene)
+    result = run("--headless", "--scene", str(path), "--out", str(tmp_path / "x.gif"))
+    assert result.returncode == 2
+    assert "unknown key 'domian' (did you mean 'domain'?)" in result.stderr
+    assert not (tmp_path / "x.gif").exists()
+
+
+def test_scene_value_of_wrong_type(tmp_path):
+    scene = (ROOT / "assets" / "scenes" / "drop.toml").read_text().replace("particles = 625", 'particles = "many"')
+    path = tmp_path / "bad.toml"
+    path.write_text(scene)
+    result = run("--headless", "--scene", str(path), "--out", str(tmp_path / "x.gif"))
+    assert result.returncode == 2 and "particles = 'many' is not an integer" in result.stderr
