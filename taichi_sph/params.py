@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 from .errors import ConfigError
 
-SURFACE_TENSION_MODELS = ("becker", "becker_paper", "brackbill", "none")
+SURFACE_TENSION_MODELS = ("becker", "becker_paper", "brackbill", "brackbill_paper", "none")
 
 
 @dataclass(frozen=True)
@@ -44,7 +44,7 @@ DEFAULTS = {
     "capacity": 0,
     "surface_tension": "becker",
     "sigma": 0.0728,
-    "normal_threshold": 0.1,
+    "normal_threshold": 0.3,
     "support_factor": 2.0,
     "viscosity": 1e-3,
     "alpha": 0.05,

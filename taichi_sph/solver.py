@@ -47,8 +47,8 @@ class WCSPHSolver:
         self.density_pass(n)
         if self.has_boundary:
             self.boundary_pressure_pass(self.boundary.count)
-        if model == st.BRACKBILL:
-            self.colour.compute(self.c.mass[None], n)
+        if model in st.COLOUR_FIELD_MODELS:
+            self.colour.compute(self.c.mass[None], self.c.normal_threshold[None], n, model)
         self.force_pass(n, model, gravity_on)
 
     # --- density and pressure -------------------------------------------------------
@@ -111,8 +111,8 @@ class WCSPHSolver:
             self.fluid_grid.for_each_neighbour(i, xi, ti.static(self._fluid_force(model)), a)
             if ti.static(self.has_boundary):
                 self.boundary_grid.for_each_neighbour(i, xi, self._boundary_force, a)
-            if ti.static(model == st.BRACKBILL):
-                a += self.colour.acceleration(i, self.fluid.rho[i], self.c.sigma[None], self.c.normal_threshold[None])
+            if ti.static(model in st.COLOUR_FIELD_MODELS):
+                a += self.colour.acceleration(model, i, self.fluid.rho[i], self.c.sigma[None], self.c.normal_threshold[None])
             if ti.static(gravity_on):
                 a[1] -= self.c.gravity[None]
             v_new = vi + dt * a

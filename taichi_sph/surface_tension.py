@@ -3,8 +3,11 @@
 - `becker`: Becker & Teschner 2007 cohesion (paper eq. 12) with the density kernel
   (eq. 6) as W, the form B&T and SPlisHSPlasH use.
 - `becker_paper`: eq. 12 with the paper's kernel, eqs. 13-15, exactly as printed.
-- `brackbill`: Brackbill's continuum surface force (paper eq. 11), f = -sigma lap(c) n/|n|,
-  with the colour field c of the density kernel, applied where |n| h > normal_threshold.
+- `brackbill`: Brackbill's continuum surface force, f = sigma kappa n with n = grad c of
+  the colour field (eq. 6's kernel) and the curvature kappa = -div(n/|n|), applied where
+  |n| h > normal_threshold.
+- `brackbill_paper`: eq. 11 as printed, f = -sigma lap(c) n/|n|: the Laplacian of c is
+  not zero at a flat surface, so it pushes flat surfaces too (see README: it diverges).
 - `none`: no surface tension; its passes are not even compiled.
 
 One physical `sigma` (N/m) drives every model: the cohesion coefficient of the two
@@ -16,8 +19,10 @@ import taichi as ti
 
 from . import reference
 
-NONE, BECKER, BECKER_PAPER, BRACKBILL = 0, 1, 2, 3
-MODEL_IDS = {"none": NONE, "becker": BECKER, "becker_paper": BECKER_PAPER, "brackbill": BRACKBILL}
+NONE, BECKER, BECKER_PAPER, BRACKBILL, BRACKBILL_PAPER = 0, 1, 2, 3, 4
+MODEL_IDS = {"none": NONE, "becker": BECKER, "becker_paper": BECKER_PAPER, "brackbill": BRACKBILL,
+             "brackbill_paper": BRACKBILL_PAPER}
+COLOUR_FIELD_MODELS = (BRACKBILL, BRACKBILL_PAPER)
 COHESION_KERNELS = {BECKER: reference.density, BECKER_PAPER: reference.paper_cohesion}
 
 
@@ -42,36 +47,73 @@ def cohesion_kernel(kernels: ti.template(), model: ti.template(), r2, r):
 
 @ti.data_oriented
 class ColourField:
-    """Brackbill's colour-field gradient n = grad c and Laplacian lap c (paper eq. 11)."""
+    """Brackbill's colour field c (c_j = 1 on every fluid particle, eq. 3 with eq. 6's kernel):
+    its gradient n = grad c, its Laplacian, and the curvature kappa = -div(n / |n|)."""
 
     def __init__(self, fluid, grid, kernels):
         self.fluid, self.grid, self.kernels = fluid, grid, kernels
-        self.normal = ti.Vector.field(2, ti.f32, shape=max(1, fluid.capacity))
-        self.laplacian = ti.field(ti.f32, shape=max(1, fluid.capacity))
+        size = max(1, fluid.capacity)
+        self.normal = ti.Vector.field(2, ti.f32, shape=size)
+        self.laplacian = ti.field(ti.f32, shape=size)
+        self.curvature = ti.field(ti.f32, shape=size)
+
+    def compute(self, mass, threshold, n, model):
+        """Normals (and the Laplacian); then, for Brackbill's own CSF, the curvature."""
+        self._normals(mass, n)
+        if model == BRACKBILL:
+            self._curvature(mass, threshold, n)
 
     @ti.kernel
-    def compute(self, mass: ti.f32, n: ti.i32):
+    def _normals(self, mass: ti.f32, n: ti.i32):
         for i in range(n):
             acc = ti.Vector([0.0, 0.0, 0.0])
-            self.grid.for_each_neighbour(i, self.fluid.x[i], self._pair, acc)
+            self.grid.for_each_neighbour(i, self.fluid.x[i], self._gradient_pair, acc)
             self.normal[i] = mass * ti.Vector([acc[0], acc[1]])
             self.laplacian[i] = mass * acc[2]
 
     @ti.func
-    def _pair(self, i, j, acc: ti.template()):
-        # c_j = 1: n = sum m_j / rho_j grad W, lap c = sum m_j / rho_j lap W (eqs. 3-4)
+    def _gradient_pair(self, i, j, acc: ti.template()):
+        # n = sum_j m_j / rho_j grad W_ij and lap c = sum_j m_j / rho_j lap W_ij (eqs. 3-4)
         dx = self.fluid.x[i] - self.fluid.x[j]
         r2 = dx.dot(dx)
-        inv_rho = 1.0 / self.fluid.rho[j]
         g = self.kernels.density_gradient(dx, r2)
-        acc += ti.Vector([g[0], g[1], self.kernels.density_laplacian(r2)]) * inv_rho
+        acc += ti.Vector([g[0], g[1], self.kernels.density_laplacian(r2)]) / self.fluid.rho[j]
+
+    @ti.kernel
+    def _curvature(self, mass: ti.f32, threshold: ti.f32, n: ti.i32):
+        """kappa_i = -sum_j V_j (n^_j - n^_i) . grad W_ij / sum_j V_j W_ij over particles whose
+        |n| passes the threshold (Morris 2000, normalised for the missing outside)."""
+        for i in range(n):
+            kappa = 0.0
+            if self.normal[i].norm() > threshold:
+                acc = ti.Vector([0.0, 0.0, threshold])
+                self.grid.for_each_neighbour(i, self.fluid.x[i], self._divergence_pair, acc)
+                if acc[1] > 0.0:
+                    kappa = -acc[0] / acc[1]
+            self.curvature[i] = kappa
 
     @ti.func
-    def acceleration(self, i, rho_i, sigma, threshold):
-        """-sigma lap(c) n/|n| / rho where |n| is above the threshold, else 0."""
+    def _divergence_pair(self, i, j, acc: ti.template()):
+        nj = self.normal[j]
+        if nj.norm() > acc[2]:
+            dx = self.fluid.x[i] - self.fluid.x[j]
+            r2 = dx.dot(dx)
+            volume = 1.0 / self.fluid.rho[j]  # times the mass, which cancels in the ratio
+            unit_i = self.normal[i].normalized()
+            acc[0] += volume * (nj.normalized() - unit_i).dot(self.kernels.density_gradient(dx, r2))
+            acc[1] += volume * self.kernels.density(r2)
+
+    @ti.func
+    def acceleration(self, model: ti.template(), i, rho_i, sigma, threshold):
+        """Surface force per unit mass where |n| passes the threshold, else 0:
+        `brackbill`, sigma kappa n / rho (Brackbill 1992); `brackbill_paper`, eq. 11,
+        -sigma lap(c) n / |n| / rho."""
         a = ti.Vector([0.0, 0.0])
         n = self.normal[i]
         norm = n.norm()
         if norm > threshold:
-            a = -sigma * self.laplacian[i] * n / (norm * rho_i)
+            if ti.static(model == BRACKBILL):
+                a = sigma * self.curvature[i] * n / rho_i
+            else:
+                a = -sigma * self.laplacian[i] * n / (norm * rho_i)
         return a

@@ -58,8 +58,16 @@ def test_becker_square_drop_rounds(ti_cpu):
     assert end > start + 0.02
 
 
-def test_brackbill_drop_stays_finite_or_stops_clearly(ti_cpu):
-    sim = Simulation.from_scene("drop", surface_tension="brackbill", duration=0.3)
+def test_brackbill_square_drop_ends_round(ti_cpu):
+    sim = Simulation.from_scene("drop", surface_tension="brackbill", duration=0.4)
+    sim.advance(sim.duration)
+    # measured 0.97 at 0.4 s (Brackbill's CSF with kappa = -div(n/|n|))
+    assert roundness(sim.state()["x"]) > 0.9
+    assert sim.max_speed < 0.05
+
+
+def test_paper_brackbill_drop_stays_finite_or_stops_clearly(ti_cpu):
+    sim = Simulation.from_scene("drop", surface_tension="brackbill_paper", duration=0.3)
     try:
         sim.advance(sim.duration)
     except SimulationDiverged as err:
