@@ -1,4 +1,5 @@
-"""Command line: `python main.py --headless --out bucket.gif` and friends.
+"""Command line: `python main.py` opens the window; `python main.py --headless --out bucket.gif`
+and friends write files.
 
 Every bad input ends in one line on standard error and exit status 2; a run that
 diverges writes the frames it has, says so, and exits with status 3.
@@ -8,6 +9,7 @@ import argparse
 import sys
 import time
 
+from . import app
 from .errors import ConfigError, SimulationDiverged, SPHError
 from .params import PARAMS, SURFACE_TENSION_MODELS, parse_assignment
 from .runtime import ARCHES
@@ -30,6 +32,9 @@ def build_parser():
                         help="a scene in assets/scenes (bucket, drop, dam_break, spill) or a .toml file")
     parser.add_argument("--model", choices=SURFACE_TENSION_MODELS, help="surface-tension model")
     parser.add_argument("--particles", type=int, metavar="N", help="fluid particles (sets the spacing)")
+    parser.add_argument("--capacity", type=int, metavar="N",
+                        help=f"most fluid particles, room for spills and drops (default: automatic; "
+                             f"{app.ROOM}x the scene's particles in the window)")
     parser.add_argument("--duration", type=float, metavar="S", help="simulated seconds")
     parser.add_argument("--fps", type=int, metavar="N", help="frames per simulated second")
     parser.add_argument("--size", metavar="WxH", help="frame size in pixels, for example 640x480")
@@ -54,7 +59,8 @@ def parse_size(text):
 def overrides_from(args):
     """The parameter overrides that the flags ask for, by PARAMS names."""
     out = dict(parse_assignment(text) for text in args.set)
-    for flag, name in (("model", "surface_tension"), ("particles", "particles"), ("duration", "duration"), ("fps", "fps")):
+    for flag, name in (("model", "surface_tension"), ("particles", "particles"), ("capacity", "capacity"),
+                       ("duration", "duration"), ("fps", "fps")):
         if getattr(args, flag) is not None:
             out[name] = getattr(args, flag)
     return out
@@ -80,22 +86,36 @@ def run(argv):
     if args.dump:
         export.check_output_path(args.dump, suffixes=(".npz",))
     if not args.headless:
-        raise ConfigError("the interactive window is not available yet; run with --headless --out FILE.gif")
+        return window(scene, size, args)
     if not args.out and not args.dump:
         raise ConfigError("--headless needs --out FILE (.gif, .mp4, .png) or --dump FILE.npz")
     return headless(scene, size, args)
 
 
-def headless(scene, size, args):
-    from . import export
+def start(scene, size, arch):
+    """The Simulation and its Renderer, announced in one line on standard error."""
     from .render import Renderer
     from .simulation import Simulation
 
+    sim = Simulation(scene, arch=arch)
+    print(f"taichi_sph: scene {scene.name}, {sim.particle_count} particles (capacity {sim.capacity}), "
+          f"model {sim.params['surface_tension']}, arch {sim.arch}", file=sys.stderr)
+    return sim, Renderer(sim, size)
+
+
+def window(scene, size, args):
+    if args.out or args.dump:
+        raise ConfigError("--out and --dump need --headless; in the window, g records a GIF and f saves a PNG")
+    app.check_display()
+    sim, renderer = start(app.with_room(scene), size, args.arch)
+    return app.run(sim, renderer, f"taichi_sph: {scene.name}")
+
+
+def headless(scene, size, args):
+    from . import export
+
     started = time.perf_counter()
-    sim = Simulation(scene, arch=args.arch)
-    print(f"taichi_sph: scene {scene.name}, {sim.particle_count} particles, model {sim.params['surface_tension']}, "
-          f"arch {sim.arch}", file=sys.stderr)
-    renderer = Renderer(sim, size)
+    sim, renderer = start(scene, size, args.arch)
     fps = sim.params["fps"]
     frame_count = max(1, int(round(sim.duration * fps)))
     frames, records, error = [], [], None
