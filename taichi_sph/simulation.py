@@ -11,12 +11,19 @@ import sys
 import numpy as np
 
 from . import reference, runtime, surface_tension as st, timestep
+from .boundaries import WallGuard, lattice, sample_boundaries
 from .errors import ConfigError, SimulationDiverged
+from .grid import NeighbourGrid
+from .kernels import SmoothingKernels
 from .params import DEFAULTS, coerce
+from .particles import BoundaryParticles, FluidParticles
 from .scene import Scene
+from .solver import STATS, WCSPHSolver
 
 # Parameters that change the particle layout: they take effect at the next reset().
 LAYOUT_PARAMS = ("particles", "capacity", "support_factor", "rest_density")
+# Weakly compressible means a few percent: past this the run has blown up.
+MAX_DENSITY_RATIO = 1.5
 
 
 class Simulation:
@@ -24,13 +31,6 @@ class Simulation:
 
     def __init__(self, scene, arch=None):
         self.arch = runtime.init(arch)
-        # Taichi-dependent modules import after ti.init has been decided
-        from .boundaries import WallGuard, sample_boundaries
-        from .grid import NeighbourGrid
-        from .kernels import SmoothingKernels
-        from .particles import BoundaryParticles, FluidParticles
-        from .solver import STATS, WCSPHSolver
-
         self.scene = scene
         self.params = {**DEFAULTS, **scene.params}
         p = self.params
@@ -60,7 +60,6 @@ class Simulation:
         self.boundary.sort_into(boundary_grid)
         self.guard = WallGuard(scene.domain, scene.solids)
         self.solver = WCSPHSolver(self.fluid, self.boundary, fluid_grid, boundary_grid, self.kernels, self.guard)
-        self._stat_names = STATS
         self.reset()
 
     @classmethod
@@ -73,8 +72,6 @@ class Simulation:
 
     # --- set-up -----------------------------------------------------------------------
     def _fluid_lattice(self):
-        from .boundaries import lattice
-
         xs, vs = [], []
         for box, velocity in self.scene.fluid:
             x, _ = lattice(box.min, box.max, self.spacing)
@@ -171,12 +168,15 @@ class Simulation:
             self.step(dt)
 
     def _check_stats(self):
-        stats = dict(zip(self._stat_names, self.solver.stats[None].to_numpy().tolist()))
+        stats = dict(zip(STATS, self.solver.stats[None].to_numpy().tolist()))
         self.max_speed, self.max_acceleration = stats["max_speed"], stats["max_acceleration"]
         self.max_density_ratio = stats["max_density_ratio"]
         if stats["non_finite"] > 0 or not math.isfinite(self.max_speed):
             self._diverged("velocity", "a velocity became NaN or infinite",
                            "lower time_step_factor or raise sound_speed")
+        if self.max_density_ratio > MAX_DENSITY_RATIO:
+            self._diverged("density", f"a particle is compressed to {self.max_density_ratio:.2f} times the rest density",
+                           "raise sound_speed or lower time_step_factor")
         if self.max_speed > self.params["sound_speed"]:
             self._diverged("speed", f"a particle moves at {self.max_speed:.3g} m/s, faster than sound_speed "
                            f"{self.params['sound_speed']:g} m/s", "raise sound_speed or lower time_step_factor")
