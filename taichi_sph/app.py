@@ -195,6 +195,7 @@ def run(sim, renderer, title):
     window = open_window(title, size)
     controller = Controller(sim, renderer)
     pacer, stats = Pacer(), Stats()
+    help_lines = [f"{' / '.join(keys)}: {text}" for keys, text in help_rows()]
     status = 0
     try:
         while controller.running and window.running:
@@ -206,8 +207,8 @@ def run(sim, renderer, title):
             simulated = controller.advance(steps)
             stepped = time.perf_counter()
             renderer.draw()
-            help_lines = [f"{' / '.join(keys)}: {text}" for keys, text in help_rows()] if controller.show_help else []
-            window.show(renderer.image, [pacer.line(), *controller.status_lines()], help_lines)
+            window.show(renderer.image, [pacer.line(), *controller.status_lines()],
+                        help_lines if controller.show_help else [])
             pacer.frame_done(steps, stepped - stepping, time.perf_counter() - started, simulated)
             stats.add(simulated)
             line = stats.interval_line(sim.particle_count)
