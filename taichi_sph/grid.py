@@ -37,6 +37,11 @@ class NeighbourGrid:
     @ti.kernel
     def bin(self, x: ti.template(), n: ti.i32):
         """Counting sort of x[0:n]: afterwards particle p belongs at index destination[p]."""
+        self.place(x, n)
+
+    @ti.func
+    def place(self, x: ti.template(), n):
+        """The loops of `bin`, callable at the top level of another kernel (one launch less)."""
         for c in range(self.nx * self.ny):
             self.cell_count[c] = 0
         ti.loop_config(serialize=True)

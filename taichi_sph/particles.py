@@ -46,8 +46,8 @@ class FluidParticles:
             self.v_next[start + k] = ti.Vector([v[k, 0], v[k, 1]])
             self.id_next[start + k] = ids[k]
 
-    @ti.kernel
-    def scatter(self, destination: ti.template(), n: ti.i32):
+    @ti.func
+    def scatter(self, destination: ti.template(), n):
         """Move the particles written by the last step into cell order."""
         for p in range(n):
             d = destination[p]

@@ -30,6 +30,8 @@ TABLE_KEYS = {
     "emitter": {"position": "pair", "velocity": "pair", "width": float, "start": float, "stop": float},
     "render": {"size": "pair"},
 }
+REQUIRED = {"domain": ("size",), "fluid": ("min", "max"), "solid": ("min", "max"),
+            "emitter": ("position", "velocity", "width"), "render": ()}
 TOP_KEYS = {"name", "description", "params", *TABLE_KEYS}
 
 
@@ -92,11 +94,13 @@ class Scene:
     @classmethod
     def from_dict(cls, data, source="scene"):
         _check_keys(data, TOP_KEYS, source)
-        domain = _table(data, "domain", source, required=True)
-        fluid = [_table(t, None, f"{source} [[fluid]]") for t in _list(data, "fluid", source)]
-        solids = [_table(t, None, f"{source} [[solid]]", kind="solid") for t in _list(data, "solid", source)]
-        emitter = _table(data, "emitter", source) if "emitter" in data else None
-        render = _table(data, "render", source) if "render" in data else {}
+        if "domain" not in data:
+            raise ConfigError(f"{source}: missing table [domain]")
+        domain = _table(data["domain"], "domain", source)
+        fluid = [_table(t, "fluid", source) for t in _list(data, "fluid", source)]
+        solids = [_table(t, "solid", source) for t in _list(data, "solid", source)]
+        emitter = _table(data["emitter"], "emitter", source) if "emitter" in data else None
+        render = _table(data["render"], "render", source) if "render" in data else {}
         params = data.get("params", {})
         if not isinstance(params, dict):
             raise ConfigError(f"{source}: [params] must be a table")
@@ -167,37 +171,28 @@ def _list(data, key, source):
     return value
 
 
-def _table(data, key, where, required=False, kind=None):
-    """Check one table's keys and value types; `key` None means data is the table itself."""
-    name = kind or (key if key is not None else "fluid")
-    table = data if key is None else data.get(key)
-    if table is None:
-        if required:
-            raise ConfigError(f"{where}: missing table [{key}]")
-        return {}
+def _table(table, name, where):
+    """Check one table's keys and value types against TABLE_KEYS[name]; returns it converted."""
     if not isinstance(table, dict):
-        raise ConfigError(f"{where}: '{key}' must be a table")
+        raise ConfigError(f"{where}: [{name}] must be a table")
     spec = TABLE_KEYS[name]
-    _check_keys(table, spec, f"{where}" if key is None else f"{where} [{key}]")
-    out = {}
-    for k, v in table.items():
-        label = f"{where}: {name}.{k}"
-        if spec[k] == "pair":
-            out[k] = _pair(v, label)
-        elif spec[k] is float:
-            if isinstance(v, bool) or not isinstance(v, (int, float)):
-                raise ConfigError(f"{label} = {v!r} must be a number")
-            out[k] = float(v)
-        elif not isinstance(v, spec[k]):
-            raise ConfigError(f"{label} = {v!r} must be {spec[k].__name__}")
-        else:
-            out[k] = v
-    for k in ("min", "max") if name in ("fluid", "solid") else ("position", "velocity", "width") if name == "emitter" else ():
-        if k not in out:
-            raise ConfigError(f"{where}: {name} is missing '{k}'")
-    if name == "domain" and "size" not in out:
-        raise ConfigError(f"{where}: [domain] is missing 'size'")
-    return out
+    _check_keys(table, spec, f"{where} [{name}]")
+    for key in REQUIRED[name]:
+        if key not in table:
+            raise ConfigError(f"{where}: [{name}] is missing '{key}'")
+    return {key: _value(value, spec[key], f"{where}: {name}.{key}") for key, value in table.items()}
+
+
+def _value(value, kind, label):
+    if kind == "pair":
+        return _pair(value, label)
+    if kind is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ConfigError(f"{label} = {value!r} must be a number")
+        return float(value)
+    if not isinstance(value, kind):
+        raise ConfigError(f"{label} = {value!r} must be {kind.__name__}")
+    return value
 
 
 def _pair(value, label):

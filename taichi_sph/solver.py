@@ -42,19 +42,23 @@ class WCSPHSolver:
     def step(self, model, gravity_on):
         """One time step of length c.dt with surface-tension model id `model`."""
         n = self.fluid.count
-        self.fluid_grid.bin(self.fluid.x_next, n)
-        self.fluid.scatter(self.fluid_grid.destination, n)
-        self.density_pass(n)
-        if self.has_boundary:
-            self.boundary_pressure_pass(self.boundary.count)
+        self.sort_fluid(n)
+        self.density_pass(n, self.boundary.count)
         if model in st.COLOUR_FIELD_MODELS:
             self.colour.compute(self.c.mass[None], self.c.normal_threshold[None], n, model)
         self.force_pass(n, model, gravity_on)
 
+    @ti.kernel
+    def sort_fluid(self, n: ti.i32):
+        """Bin the moved particles and reorder the fluid arrays by cell."""
+        self.fluid_grid.place(self.fluid.x_next, n)
+        self.fluid.scatter(self.fluid_grid.destination, n)
+
     # --- density and pressure -------------------------------------------------------
     @ti.kernel
-    def density_pass(self, n: ti.i32):
-        """rho_i = sum_j m_j W_ij over fluid and boundary (eq. 5); Tait pressure (eq. 8)."""
+    def density_pass(self, n: ti.i32, nb: ti.i32):
+        """rho_i = sum_j m_j W_ij over fluid and boundary (eq. 5); Tait pressure (eq. 8);
+        then the wall pressure."""
         self.stats[None] = ti.Vector([0.0, 0.0, 0.0, 0.0])
         for i in range(n):
             xi = self.fluid.x[i]
@@ -68,6 +72,8 @@ class WCSPHSolver:
             # neighbours, and negative pressure there would clump them (tensile instability).
             self.fluid.p[i] = ti.max(self.c.stiffness[None] * (ratio**7 - 1.0), 0.0)
             ti.atomic_max(self.stats[None][2], ratio)
+        if ti.static(self.has_boundary):
+            self.boundary_pressure(nb)
 
     @ti.func
     def _fluid_density(self, i, j, rho: ti.template()):
@@ -80,8 +86,8 @@ class WCSPHSolver:
         rho += self.boundary.mass[j] * self.kernels.spiky(dx.norm())
 
     # --- wall pressure ------------------------------------------------------------------
-    @ti.kernel
-    def boundary_pressure_pass(self, nb: ti.i32):
+    @ti.func
+    def boundary_pressure(self, nb):
         """Adami et al. 2012, eq. 27: wall pressure extrapolated from the fluid, with the
         hydrostatic correction, p_b = sum_f (p_f + rho_f g (y_f - y_b)) W_bf / sum_f W_bf;
         the wall density follows from inverting eq. 8."""
