@@ -24,27 +24,24 @@ TUNABLE = {
     "gravity": ("plus", 1.0),
     "time_step_factor": ("times", 1.25),
 }
-# key (GGUI / ti.GUI name, lower case, " " as "space") -> (Controller method, help)
-KEYS = {
-    "m": ("cycle_model", "surface tension: " + " / ".join(MODELS)),
-    "s": ("toggle_stream", "start / stop a stream from above"),
-    "d": ("drop", "drop water at the mouse"),
-    "lmb": ("drop", "drop water at the mouse"),
-    "space": ("toggle_pause", "pause / resume"),
-    "n": ("step_once", "one time step (pauses)"),
-    "r": ("reset", "reset the scene"),
-    "p": ("next_param", "select the next parameter to tune"),
-    "up": ("raise_param", "raise the selected parameter"),
-    "k": ("raise_param", "raise the selected parameter"),
-    "down": ("lower_param", "lower the selected parameter"),
-    "j": ("lower_param", "lower the selected parameter"),
-    "c": ("cycle_colouring", "colour by " + " / ".join(COLOURINGS)),
-    "g": ("toggle_recording", "start / stop recording a GIF"),
-    "f": ("save_frame", "save the frame as a PNG"),
-    "h": ("toggle_help", "show / hide this help"),
-    "escape": ("quit", "quit"),
-    "q": ("quit", "quit"),
-}
+# (Controller method, its keys (GGUI / ti.GUI names, lower case, " " as "space"), help)
+KEY_MAP = (
+    ("cycle_model", ("m",), "surface tension: " + " / ".join(MODELS)),
+    ("toggle_stream", ("s",), "start / stop a stream from above"),
+    ("drop", ("d", "lmb"), "drop water at the mouse"),
+    ("toggle_pause", ("space",), "pause / resume"),
+    ("step_once", ("n",), "one time step (pauses)"),
+    ("reset", ("r",), "reset the scene"),
+    ("next_param", ("p",), "select the next parameter to tune"),
+    ("raise_param", ("up", "k"), "raise the selected parameter"),
+    ("lower_param", ("down", "j"), "lower the selected parameter"),
+    ("cycle_colouring", ("c",), "colour by " + " / ".join(COLOURINGS)),
+    ("toggle_recording", ("g",), "start / stop recording a GIF"),
+    ("save_frame", ("f",), "save the frame as a PNG"),
+    ("toggle_help", ("h",), "show / hide this help"),
+    ("quit", ("escape", "q"), "quit"),
+)
+KEYS = {key: action for action, keys, _ in KEY_MAP for key in keys}
 KEY_LABELS = {"lmb": "mouse click", "up": "Up", "down": "Down", "escape": "Escape"}
 
 DROP_RADIUS = 6.0  # spacings: about 110 particles
@@ -58,12 +55,8 @@ def key_name(key):
 
 
 def help_rows():
-    """(key labels, help) per action, in KEYS order: (['Up', 'k'], 'raise the selected parameter')."""
-    rows = {}
-    for key, (action, text) in KEYS.items():
-        labels, _ = rows.get(action, ([], text))
-        rows[action] = (labels + [KEY_LABELS.get(key, key)], text)
-    return list(rows.values())
+    """(key labels, help) per action, in KEY_MAP order: (['Up', 'k'], 'raise the selected parameter')."""
+    return [([KEY_LABELS.get(key, key) for key in keys], text) for _, keys, text in KEY_MAP]
 
 
 class Stream:
@@ -119,10 +112,10 @@ class Controller:
         """Run the action bound to `key`; returns False (and does nothing) for an unbound key."""
         if cursor is not None:
             self.cursor = cursor
-        binding = KEYS.get(key_name(key))
-        if binding is None:
+        action = KEYS.get(key_name(key))
+        if action is None:
             return False
-        getattr(self, binding[0])()
+        getattr(self, action)()
         return True
 
     # --- time -------------------------------------------------------------------------
@@ -300,7 +293,10 @@ class Controller:
         sim = self.sim
         full = " (full)" if sim.particle_count >= sim.capacity else ""
         state = ["diverged, paused" if self.diverged else "paused" if self.paused else "running"]
-        state += [name for name, on in (("spill", self.stream is not None), ("recording", self.recording is not None)) if on]
+        if self.stream is not None:
+            state.append("spill")
+        if self.recording is not None:
+            state.append("recording")
         return [
             f"t = {sim.time:.3f} s, {sim.particle_count} / {sim.capacity} particles{full}",
             f"model {sim.params['surface_tension']}, {self.param} = {sim.params[self.param]:g}",
