@@ -149,8 +149,7 @@ class Simulation:
         """Take one time step (of dt seconds, or the adaptive one); returns dt."""
         dt = self._next_time_step() if dt is None else dt
         self._emit(dt)
-        self.solver.c.dt[None] = dt
-        self.solver.step(self.model, self.params["gravity"] != 0.0)
+        self.solver.step(dt, self.model, self.params["gravity"] != 0.0)
         self.time += dt
         self.steps += 1
         self._check_stats()

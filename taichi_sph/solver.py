@@ -1,8 +1,8 @@
 """The weakly compressible SPH passes of one time step.
 
-A step is: bin and reorder the fluid (grid.py), the density pass (eqs. 5 and 8), the
-colour-field pass when Brackbill is on, and one force pass that also integrates
-(symplectic Euler). Choices that a scene fixes (surface-tension model, gravity on or
+A step is one kernel launch: bin and reorder the fluid (grid.py), the density pass
+(eqs. 5 and 8), the wall-pressure pass, the colour-field passes when Brackbill is on,
+and one force pass that also integrates (symplectic Euler). Choices that a scene fixes (surface-tension model, gravity on or
 off, boundaries present) are compile-time switches, so what a run does not use is not
 compiled; values a user may change live (sigma, viscosity, sound speed, gravity) sit in
 0-D fields and change without a recompile.
@@ -22,7 +22,7 @@ class Coefficients:
 
     def __init__(self):
         names = ("mass", "rest_density", "stiffness", "dynamic_viscosity", "cohesion", "sigma",
-                 "normal_threshold", "gravity", "dt", "artificial_viscosity", "gradient_scale")
+                 "normal_threshold", "gravity", "artificial_viscosity", "gradient_scale")
         for name in names:
             setattr(self, name, ti.field(ti.f32, shape=()))
 
@@ -39,27 +39,28 @@ class WCSPHSolver:
         self.colour = ColourField(fluid, fluid_grid, kernels)
         self.stats = ti.Vector.field(len(STATS), ti.f32, shape=())
 
-    def step(self, model, gravity_on):
-        """One time step of length c.dt with surface-tension model id `model`."""
-        n = self.fluid.count
-        self.sort_fluid(n)
-        self.density_pass(n, self.boundary.count)
-        if model in st.COLOUR_FIELD_MODELS:
-            self.colour.compute(self.c.mass[None], self.c.normal_threshold[None], n, model)
-        self.force_pass(n, model, gravity_on)
+    def step(self, dt, model, gravity_on):
+        """One time step of dt seconds with surface-tension model id `model`."""
+        self._step(self.fluid.count, self.boundary.count, dt, model, gravity_on)
 
     @ti.kernel
-    def sort_fluid(self, n: ti.i32):
-        """Bin the moved particles and reorder the fluid arrays by cell."""
-        self.fluid_grid.place(self.fluid.x_next, n)
-        self.fluid.scatter(self.fluid_grid.destination, n)
+    def _step(self, n: ti.i32, nb: ti.i32, dt: ti.f32, model: ti.template(), gravity_on: ti.template()):
+        """The whole step in one launch (launches dominate small scenes): every top-level
+        loop in the passes below runs in parallel, one after the other."""
+        self.fluid_grid.place(self.fluid.x_next, n)  # bin the moved particles by cell ...
+        self.fluid.scatter(self.fluid_grid.destination, n)  # ... and reorder the arrays so
+        self.stats[None] = ti.Vector([0.0, 0.0, 0.0, 0.0])
+        self.density_pass(n)
+        if ti.static(self.has_boundary):
+            self.boundary_pressure(nb)
+        if ti.static(model in st.COLOUR_FIELD_MODELS):
+            self.colour.compute(self.c.mass[None], self.c.normal_threshold[None], n, model)
+        self.force_pass(n, dt, model, gravity_on)
 
     # --- density and pressure -------------------------------------------------------
-    @ti.kernel
-    def density_pass(self, n: ti.i32, nb: ti.i32):
-        """rho_i = sum_j m_j W_ij over fluid and boundary (eq. 5); Tait pressure (eq. 8);
-        then the wall pressure."""
-        self.stats[None] = ti.Vector([0.0, 0.0, 0.0, 0.0])
+    @ti.func
+    def density_pass(self, n):
+        """rho_i = sum_j m_j W_ij over fluid and boundary (eq. 5); Tait pressure (eq. 8)."""
         for i in range(n):
             xi = self.fluid.x[i]
             rho = 0.0
@@ -72,8 +73,6 @@ class WCSPHSolver:
             # neighbours, and negative pressure there would clump them (tensile instability).
             self.fluid.p[i] = ti.max(self.c.stiffness[None] * (ratio**7 - 1.0), 0.0)
             ti.atomic_max(self.stats[None][2], ratio)
-        if ti.static(self.has_boundary):
-            self.boundary_pressure(nb)
 
     @ti.func
     def _fluid_density(self, i, j, rho: ti.template()):
@@ -107,10 +106,9 @@ class WCSPHSolver:
         acc += w * ti.Vector([self.fluid.p[f] - self.fluid.rho[f] * self.c.gravity[None] * dx[1], 1.0])
 
     # --- forces and integration -----------------------------------------------------
-    @ti.kernel
-    def force_pass(self, n: ti.i32, model: ti.template(), gravity_on: ti.template()):
+    @ti.func
+    def force_pass(self, n, dt, model: ti.template(), gravity_on: ti.template()):
         """Accelerations (eqs. 1-2) and a symplectic Euler step into x_next, v_next."""
-        dt = self.c.dt[None]
         for i in range(n):
             xi, vi = self.fluid.x[i], self.fluid.v[i]
             a = ti.Vector([0.0, 0.0])

@@ -57,14 +57,15 @@ class ColourField:
         self.laplacian = ti.field(ti.f32, shape=size)
         self.curvature = ti.field(ti.f32, shape=size)
 
-    def compute(self, mass, threshold, n, model):
+    @ti.func
+    def compute(self, mass, threshold, n, model: ti.template()):
         """Normals (and the Laplacian); then, for Brackbill's own CSF, the curvature."""
         self._normals(mass, n)
-        if model == BRACKBILL:
-            self._curvature(mass, threshold, n)
+        if ti.static(model == BRACKBILL):
+            self._curvature(threshold, n)
 
-    @ti.kernel
-    def _normals(self, mass: ti.f32, n: ti.i32):
+    @ti.func
+    def _normals(self, mass, n):
         for i in range(n):
             acc = ti.Vector([0.0, 0.0, 0.0])
             self.grid.for_each_neighbour(i, self.fluid.x[i], self._gradient_pair, acc)
@@ -79,8 +80,8 @@ class ColourField:
         g = self.kernels.density_gradient(dx, r2)
         acc += ti.Vector([g[0], g[1], self.kernels.density_laplacian(r2)]) / self.fluid.rho[j]
 
-    @ti.kernel
-    def _curvature(self, mass: ti.f32, threshold: ti.f32, n: ti.i32):
+    @ti.func
+    def _curvature(self, threshold, n):
         """kappa_i = -sum_j V_j (n^_j - n^_i) . grad W_ij / sum_j V_j W_ij over particles whose
         |n| passes the threshold (Morris 2000, normalised for the missing outside)."""
         for i in range(n):
