@@ -156,37 +156,25 @@ class Pacer:
                 f"{self.steps} steps/frame, h: help")
 
 
-class Stats:
-    """Frames and simulated seconds counted over an interval and over the whole run."""
+class Span:
+    """Frames, steps and simulated seconds counted from its start, for the stats lines."""
 
     def __init__(self):
-        self.start = self.mark = time.perf_counter()
-        self.frames = self.total_frames = 0
-        self.sim_seconds = self.total_sim_seconds = 0.0
+        self.start = time.perf_counter()
+        self.frames, self.steps, self.sim_seconds = 0, 0, 0.0
 
-    def add(self, sim_seconds):
+    def add(self, steps, sim_seconds):
         self.frames += 1
-        self.total_frames += 1
+        self.steps += steps
         self.sim_seconds += sim_seconds
-        self.total_sim_seconds += sim_seconds
 
-    @staticmethod
-    def _line(frames, sim_seconds, wall, particles):
-        return f"{frames / wall:.1f} fps, {sim_seconds / wall:.3g} sim s / wall s, {particles} particles"
+    def wall(self):
+        return time.perf_counter() - self.start
 
-    def interval_line(self, particles):
-        """The stats line of the interval just ended, or None while it runs."""
-        wall = time.perf_counter() - self.mark
-        if wall < STATS_INTERVAL:
-            return None
-        line = "stats: " + self._line(self.frames, self.sim_seconds, wall, particles)
-        self.mark, self.frames, self.sim_seconds = time.perf_counter(), 0, 0.0
-        return line
-
-    def total_line(self, particles):
-        wall = time.perf_counter() - self.start
-        return (f"stats (whole run, {wall:.1f} s): "
-                + self._line(self.total_frames, self.total_sim_seconds, max(wall, 1e-9), particles))
+    def line(self, particles):
+        wall = max(self.wall(), 1e-9)
+        return (f"{self.frames / wall:.1f} fps, {self.sim_seconds / wall:.3g} sim s / wall s, "
+                f"{self.steps / max(1, self.frames):.1f} steps/frame, {particles} particles")
 
 
 def run(sim, renderer, title):
@@ -194,7 +182,7 @@ def run(sim, renderer, title):
     size = (renderer.width, renderer.height)
     window = open_window(title, size)
     controller = Controller(sim, renderer)
-    pacer, stats = Pacer(), Stats()
+    pacer, interval, whole = Pacer(), Span(), Span()
     help_lines = [f"{' / '.join(keys)}: {text}" for keys, text in help_rows()]
     status = 0
     try:
@@ -210,13 +198,14 @@ def run(sim, renderer, title):
             window.show(renderer.image, [pacer.line(), *controller.status_lines()],
                         help_lines if controller.show_help else [])
             pacer.frame_done(steps, stepped - stepping, time.perf_counter() - started, simulated)
-            stats.add(simulated)
-            line = stats.interval_line(sim.particle_count)
-            if line:
-                print(line, flush=True)
+            for span in (interval, whole):
+                span.add(steps, simulated)
+            if interval.wall() >= STATS_INTERVAL:
+                print(f"stats: {interval.line(sim.particle_count)}", flush=True)
+                interval = Span()
     except KeyboardInterrupt:
         status = 130
     if controller.running:  # closed by the window manager or Ctrl-C
         controller.quit()
-    print(stats.total_line(sim.particle_count), flush=True)
+    print(f"stats (whole run, {whole.wall():.1f} s): {whole.line(sim.particle_count)}", flush=True)
     return status

@@ -125,7 +125,7 @@ def test_window_draws_water_takes_keys_and_quits(display, tmp_path, kind, hide, 
         app.wait_for(reply)
         app.press(quit_key)
         app.wait_for("quit")
-        assert app.wait_for("stats (whole run").endswith("625 particles")
+        assert app.wait_for("stats (whole run").endswith(" 625 particles")
         assert app.process.wait(timeout=30) == 0
     finally:
         app.stop()
