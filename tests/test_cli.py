@@ -78,3 +78,33 @@ def test_scene_value_of_wrong_type(tmp_path):
     path.write_text(scene)
     result = run("--headless", "--scene", str(path), "--out", str(tmp_path / "x.gif"))
     assert result.returncode == 2 and "particles = 'many' is not an integer" in result.stderr
+
+
+def test_divergence_keeps_a_valid_truncated_file(tmp_path):
+    out = tmp_path / "blowup.gif"
+    result = run("--headless", "--scene", "dam_break", "--particles", "300", "--duration", "0.5", "--fps", "20",
+                 "--size", "96x64", "--set", "time_step_factor=60", "--out", str(out), "--quiet")
+    assert result.returncode == 3
+    assert "Traceback" not in result.stderr
+    assert "simulation diverged at t = " in result.stderr and "output truncated" in result.stderr
+    frames = iio.imread(out)
+    assert 1 <= len(frames) < 11
+
+
+def test_ctrl_c_keeps_the_frames_so_far(tmp_path):
+    import signal
+    import time
+
+    out = tmp_path / "partial.gif"
+    env = {**os.environ, "TI_SKIP_VERSION_CHECK": "ON"}
+    proc = subprocess.Popen([sys.executable, str(ROOT / "main.py"), "--headless", "--scene", "drop", "--duration", "30",
+                             "--size", "64x64", "--out", str(out)], cwd=tmp_path, env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert "taichi_sph: scene drop" in proc.stderr.readline()  # set up; the loop starts now
+    time.sleep(4.0)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    assert "interrupted" in err and "Traceback" not in err
+    assert len(iio.imread(out)) >= 2
+    assert [p.name for p in tmp_path.iterdir()] == ["partial.gif"]  # no temporary file left
