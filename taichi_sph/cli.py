@@ -75,6 +75,9 @@ def main(argv=None):
 
 
 def run(argv):
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if argv[:1] == ["bench"]:
+        return bench(argv[1:])
     args = build_parser().parse_args(argv)
     from . import export
     from .scene import Scene
@@ -90,6 +93,24 @@ def run(argv):
     if not args.out and not args.dump:
         raise ConfigError("--headless needs --out FILE (.gif, .mp4, .png) or --dump FILE.npz")
     return headless(scene, size, args)
+
+
+def bench(argv):
+    """python main.py bench [--quick] [--out-dir DIR]: the speed-accuracy matrix (bench.py)."""
+    parser = _Parser(prog="python main.py bench", description=bench_module_doc())
+    parser.add_argument("--quick", action="store_true", help="the small matrix (under two minutes on 2 cores)")
+    parser.add_argument("--out-dir", default="bench", metavar="DIR", help="where bench.md, .csv and .png go (default bench/)")
+    args = parser.parse_args(argv)
+    from . import bench as bench_module
+
+    bench_module.run(args.quick, args.out_dir)
+    return 0
+
+
+def bench_module_doc():
+    from . import bench as bench_module
+
+    return bench_module.__doc__.split("\n\n")[0]
 
 
 def start(scene, size, arch):
