@@ -78,6 +78,8 @@ def run(argv):
     argv = sys.argv[1:] if argv is None else list(argv)
     if argv[:1] == ["bench"]:
         return bench(argv[1:])
+    if argv[:1] == ["paper"]:
+        return paper(argv[1:])
     args = build_parser().parse_args(argv)
     from . import export
     from .scene import Scene
@@ -104,6 +106,17 @@ def bench(argv):
     from . import bench as bench_module
 
     bench_module.run(args.quick, args.out_dir)
+    return 0
+
+
+def paper(argv):
+    """python main.py paper [--out-dir DIR]: the paper's Figures 2-4 beside ours (paper.py)."""
+    parser = _Parser(prog="python main.py paper", description="The paper's three experiments at 625 particles.")
+    parser.add_argument("--out-dir", default="paper", metavar="DIR", help="where the PNG strips go (default paper/)")
+    args = parser.parse_args(argv)
+    from . import paper as paper_module
+
+    paper_module.run(args.out_dir)
     return 0
 
 
