@@ -106,12 +106,12 @@ def water_pixels(image):
 
 
 @needs_x
-@pytest.mark.parametrize("kind, hide, key, reply, quit_key", [
-    ("GGUI", {}, "m", "model: brackbill", "Escape"),
-    ("ti.GUI", NO_VULKAN, "c", "colour: density", "q"),
+@pytest.mark.parametrize("kind, hide, flags, capacity, key, reply, quit_key", [
+    ("GGUI", {}, [], 3 * 625, "m", "model: brackbill", "Escape"),
+    ("ti.GUI", NO_VULKAN, ["--capacity", "700"], 700, "c", "colour: density", "q"),
 ])
-def test_window_draws_water_takes_keys_and_quits(display, tmp_path, kind, hide, key, reply, quit_key):
-    app = App(["--scene", "drop"], environment(DISPLAY=display, **hide), tmp_path)
+def test_window_draws_water_takes_keys_and_quits(display, tmp_path, kind, hide, flags, capacity, key, reply, quit_key):
+    app = App(["--scene", "drop", *flags], environment(DISPLAY=display, **hide), tmp_path)
     try:
         opened = app.wait_for("window: ")
         assert opened.startswith(f"window: {kind} 360x360")
@@ -129,7 +129,7 @@ def test_window_draws_water_takes_keys_and_quits(display, tmp_path, kind, hide, 
         assert app.process.wait(timeout=30) == 0
     finally:
         app.stop()
-    assert "Traceback" not in app.errors
+    assert f"625 particles (capacity {capacity})" in app.errors and "Traceback" not in app.errors
 
 
 def run_main(*args, **env):
