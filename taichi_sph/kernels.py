@@ -1,8 +1,9 @@
 """2D smoothing kernels as Taichi functions (paper eqs. 6, 9, 10, 13-15).
 
-The support radius is a run-time value held in a 0-D field, so a change of particle
-count does not recompile anything. `reference.py` has the NumPy twin of every
-function here, and the tests hold the two together.
+The support radius and the constants are Python floats, so they are compiled into the
+kernels as literals (a simulation's kernels are compiled for its own layout anyway).
+`reference.py` has the NumPy twin of every function here, and the tests hold the two
+together.
 """
 
 import math
@@ -14,81 +15,71 @@ import taichi as ti
 class SmoothingKernels:
     """The kernels for one support radius h (every kernel is zero for r >= h)."""
 
-    def __init__(self, support_radius):
-        self.h = ti.field(ti.f32, shape=())
-        self.h2 = ti.field(ti.f32, shape=())
-        self.density_coef = ti.field(ti.f32, shape=())
-        self.spiky_grad_coef = ti.field(ti.f32, shape=())
-        self.viscosity_coef = ti.field(ti.f32, shape=())
-        self.cohesion_coef = ti.field(ti.f32, shape=())
-        self.set_support_radius(support_radius)
-
-    def set_support_radius(self, h):
-        self.support_radius = float(h)
-        self.h[None] = h
-        self.h2[None] = h * h
-        self.density_coef[None] = 3.0 / (math.pi * h**6)  # eq. 6, right in the paper
-        self.spiky_grad_coef[None] = -30.0 / (math.pi * h**5)  # eq. 9: 2D constant is 10/(pi h^5), not 10/(3 pi h^5)
-        self.viscosity_coef[None] = 40.0 / (math.pi * h**5)  # eq. 10: 2D constant, not the 3D 45/(pi h^6)
-        self.cohesion_coef[None] = 63.0 / (478.0 * math.pi * h * h)  # eqs. 13-15
+    def __init__(self, h):
+        self.support_radius = self.h = float(h)
+        self.h2 = self.h * self.h
+        self.density_coef = 3.0 / (math.pi * h**6)  # eq. 6, right in the paper
+        self.spiky_coef = 10.0 / (math.pi * h**5)  # eq. 9: the 2D constant, not the paper's 10/(3 pi h^5)
+        self.viscosity_coef = 40.0 / (math.pi * h**5)  # eq. 10: the 2D constant, not the 3D 45/(pi h^6)
+        self.cohesion_coef = 63.0 / (478.0 * math.pi * h * h)  # eqs. 13-15
 
     @ti.func
     def density(self, r2):
         """Eq. 6 as a function of r^2 (no square root needed)."""
         w = 0.0
-        if r2 < self.h2[None]:
-            d = self.h2[None] - r2
-            w = self.density_coef[None] * d * d
+        if r2 < self.h2:
+            d = self.h2 - r2
+            w = self.density_coef * d * d
         return w
 
     @ti.func
     def density_gradient(self, dx, r2):
         """Gradient of eq. 6 with respect to x_i for dx = x_i - x_j."""
         g = ti.Vector([0.0, 0.0])
-        if r2 < self.h2[None]:
-            g = -4.0 * self.density_coef[None] * (self.h2[None] - r2) * dx
+        if r2 < self.h2:
+            g = -4.0 * self.density_coef * (self.h2 - r2) * dx
         return g
 
     @ti.func
     def density_laplacian(self, r2):
         """2D Laplacian of eq. 6."""
         lap = 0.0
-        if r2 < self.h2[None]:
-            lap = -8.0 * self.density_coef[None] * (self.h2[None] - 2.0 * r2)
+        if r2 < self.h2:
+            lap = -8.0 * self.density_coef * (self.h2 - 2.0 * r2)
         return lap
 
     @ti.func
     def spiky(self, r):
         """Eq. 9's spiky kernel, 10 / (pi h^5) (h - r)^3."""
         w = 0.0
-        if r < self.h[None]:
-            d = self.h[None] - r
-            w = -self.spiky_grad_coef[None] / 3.0 * d * d * d
+        if r < self.h:
+            d = self.h - r
+            w = self.spiky_coef * d * d * d
         return w
 
     @ti.func
     def spiky_gradient(self, dx, r):
         """Gradient of eq. 9's spiky kernel with respect to x_i for dx = x_i - x_j, |dx| = r."""
         g = ti.Vector([0.0, 0.0])
-        if 0.0 < r < self.h[None]:
-            d = self.h[None] - r
-            g = self.spiky_grad_coef[None] * d * d / r * dx
+        if 0.0 < r < self.h:
+            d = self.h - r
+            g = -3.0 * self.spiky_coef * d * d / r * dx
         return g
 
     @ti.func
     def viscosity_laplacian(self, r):
         """Eq. 10's Laplacian kernel, 40 / (pi h^5) (h - r)."""
         lap = 0.0
-        if r < self.h[None]:
-            lap = self.viscosity_coef[None] * (self.h[None] - r)
+        if r < self.h:
+            lap = self.viscosity_coef * (self.h - r)
         return lap
 
     @ti.func
     def paper_cohesion(self, r):
         """Eqs. 13-15 as printed: 63 / (478 pi h^2) (66 - Q(3r/h)), discontinuous at r = h."""
         w = 0.0
-        if r < self.h[None]:
-            q = 3.0 * r / self.h[None]
+        if r < self.h:
+            q = 3.0 * r / self.h
             quintic = ti.max(3.0 - q, 0.0) ** 5 - 6.0 * ti.max(2.0 - q, 0.0) ** 5 + 15.0 * ti.max(1.0 - q, 0.0) ** 5
-            w = self.cohesion_coef[None] * (66.0 - quintic)
+            w = self.cohesion_coef * (66.0 - quintic)
         return w

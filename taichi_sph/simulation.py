@@ -59,7 +59,8 @@ class Simulation:
         boundary_grid = NeighbourGrid((-band, -band), (w + 2 * band, h + 2 * band), self.support_radius, self.boundary.count)
         self.boundary.sort_into(boundary_grid)
         self.guard = WallGuard(scene.domain, scene.solids)
-        self.solver = WCSPHSolver(self.fluid, self.boundary, fluid_grid, boundary_grid, self.kernels, self.guard)
+        self.solver = WCSPHSolver(self.fluid, self.boundary, fluid_grid, boundary_grid, self.kernels, self.guard,
+                                  self.mass, self.gradient_scale)
         self.reset()
 
     @classmethod
@@ -103,8 +104,6 @@ class Simulation:
     def _apply_coefficients(self):
         p, c = self.params, self.solver.c
         self.model = st.MODEL_IDS[p["surface_tension"]]
-        c.mass[None] = self.mass
-        c.gradient_scale[None] = self.gradient_scale
         c.rest_density[None] = p["rest_density"]
         c.stiffness[None] = p["rest_density"] * p["sound_speed"] ** 2 / 7.0  # eq. 8: B = rho0 c^2 / 7
         c.dynamic_viscosity[None] = p["viscosity"] * p["rest_density"]

@@ -21,8 +21,8 @@ class Coefficients:
     """Run-time constants of the passes, in SI units."""
 
     def __init__(self):
-        names = ("mass", "rest_density", "stiffness", "dynamic_viscosity", "cohesion", "sigma",
-                 "normal_threshold", "gravity", "artificial_viscosity", "gradient_scale")
+        names = ("rest_density", "stiffness", "dynamic_viscosity", "cohesion", "sigma",
+                 "normal_threshold", "gravity", "artificial_viscosity")
         for name in names:
             setattr(self, name, ti.field(ti.f32, shape=()))
 
@@ -31,8 +31,9 @@ class Coefficients:
 class WCSPHSolver:
     """Density, pressure, forces and integration over fluid and boundary particles."""
 
-    def __init__(self, fluid, boundary, fluid_grid, boundary_grid, kernels, guard):
+    def __init__(self, fluid, boundary, fluid_grid, boundary_grid, kernels, guard, mass, gradient_scale):
         self.fluid, self.boundary, self.guard = fluid, boundary, guard
+        self.mass, self.gradient_scale = float(mass), float(gradient_scale)  # fixed by the layout
         self.fluid_grid, self.boundary_grid, self.kernels = fluid_grid, boundary_grid, kernels
         self.has_boundary = boundary.count > 0
         self.c = Coefficients()
@@ -54,7 +55,7 @@ class WCSPHSolver:
         if ti.static(self.has_boundary):
             self.boundary_pressure(nb)
         if ti.static(model in st.COLOUR_FIELD_MODELS):
-            self.colour.compute(self.c.mass[None], self.c.normal_threshold[None], n, model)
+            self.colour.compute(self.mass, self.c.normal_threshold[None], n, model)
         self.force_pass(n, dt, model, gravity_on)
 
     # --- density and pressure -------------------------------------------------------
@@ -77,7 +78,7 @@ class WCSPHSolver:
     @ti.func
     def _fluid_density(self, i, j, rho: ti.template()):
         dx = self.fluid.x[i] - self.fluid.x[j]
-        rho += self.c.mass[None] * self.kernels.spiky(dx.norm())
+        rho += self.mass * self.kernels.spiky(dx.norm())
 
     @ti.func
     def _boundary_density(self, i, j, rho: ti.template()):
@@ -138,16 +139,16 @@ class WCSPHSolver:
         def pair(i, j, a: ti.template()):
             dx = fluid.x[i] - fluid.x[j]
             r2 = dx.dot(dx)
-            if r2 < kernels.h2[None]:
+            if r2 < kernels.h2:
                 r = ti.sqrt(r2)
                 rho_i, rho_j = fluid.rho[i], fluid.rho[j]
                 # pressure: Monaghan's symmetric form of eq. 9's gradient (conserves momentum),
                 # plus Monaghan's artificial viscosity on approaching pairs (B&T 2007, eq. 10)
                 pressure = fluid.p[i] / rho_i**2 + fluid.p[j] / rho_j**2
                 pressure += self._artificial_viscosity(dx, r2, fluid.v[i] - fluid.v[j], rho_i + rho_j)
-                a -= c.gradient_scale[None] * c.mass[None] * pressure * kernels.spiky_gradient(dx, r)
+                a -= self.gradient_scale * self.mass * pressure * kernels.spiky_gradient(dx, r)
                 # viscosity, eq. 10 as Mueller 2003: mu / rho_i sum m_j (v_j - v_i) / rho_j lap W
-                a += (c.dynamic_viscosity[None] * c.mass[None] / (rho_i * rho_j) * kernels.viscosity_laplacian(r)
+                a += (c.dynamic_viscosity[None] * self.mass / (rho_i * rho_j) * kernels.viscosity_laplacian(r)
                       * (fluid.v[j] - fluid.v[i]))
                 if ti.static(model in (st.BECKER, st.BECKER_PAPER)):
                     # cohesion, eq. 12: a_i = -k sum_j (x_i - x_j) W (equal masses)
@@ -162,7 +163,7 @@ class WCSPHSolver:
         approach = dv.dot(dx)
         pi = 0.0
         if approach < 0.0:
-            h = 0.5 * self.kernels.h[None]
+            h = 0.5 * self.kernels.h
             nu = 2.0 * self.c.artificial_viscosity[None] / rho_sum
             pi = -nu * approach / (r2 + 0.01 * h * h)
         return pi
@@ -173,13 +174,13 @@ class WCSPHSolver:
         no-slip viscous drag."""
         dx = self.fluid.x[i] - self.boundary.x[j]
         r2 = dx.dot(dx)
-        if r2 < self.kernels.h2[None]:
+        if r2 < self.kernels.h2:
             r = ti.sqrt(r2)
             rho_i = self.fluid.rho[i]
             mb = self.boundary.mass[j]
             rho_b = self.boundary.rho[j]
             pressure = self.fluid.p[i] / rho_i**2 + self.boundary.p[j] / rho_b**2
             pressure += self._artificial_viscosity(dx, r2, self.fluid.v[i], rho_i + rho_b)
-            a -= self.c.gradient_scale[None] * mb * pressure * self.kernels.spiky_gradient(dx, r)
+            a -= self.gradient_scale * mb * pressure * self.kernels.spiky_gradient(dx, r)
             a -= (self.c.dynamic_viscosity[None] * mb / (rho_i * rho_i) * self.kernels.viscosity_laplacian(r)
                   * self.fluid.v[i])
