@@ -72,6 +72,9 @@ def main(argv=None):
     except SPHError as err:
         print(f"error: {err}", file=sys.stderr)
         return 3 if isinstance(err, SimulationDiverged) else 2
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
 
 
 def run(argv):

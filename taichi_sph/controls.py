@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from . import export
+from .emitter import Nozzle
 from .errors import ConfigError, SimulationDiverged
 from .params import DEFAULTS
 from .render import COLOURINGS
@@ -59,33 +60,6 @@ def help_rows():
     return [([KEY_LABELS.get(key, key) for key in keys], text) for _, keys, text in KEY_MAP]
 
 
-class Stream:
-    """A nozzle pouring rows of particles, one row per spacing the water travels: the
-    scene's own emitter where it has one, else a jet down from the top middle."""
-
-    def __init__(self, sim):
-        e, s = sim.scene.emitter, sim.spacing
-        if e is not None:
-            position, self.velocity, width = e.position, e.velocity, e.width
-        else:
-            w, h = sim.scene.domain
-            position = (0.5 * w, h - 2.0 * s)
-            self.velocity, width = (0.0, -STREAM_SPEED * sim.params["sound_speed"]), max(4.0 * s, 0.04 * w)
-        speed = math.hypot(*self.velocity)
-        self.direction = np.array(self.velocity) / speed
-        count = max(1, int(round(width / s)))
-        across = np.array([-self.direction[1], self.direction[0]])
-        self.row = np.array(position) + ((np.arange(count) - 0.5 * (count - 1)) * s)[:, None] * across
-        self.speed, self.spacing, self.travelled = speed, s, 0.0
-
-    def rows(self, dt):
-        """The rows due after dt more seconds, oldest (furthest along) first."""
-        self.travelled += self.speed * dt
-        while self.travelled >= self.spacing:
-            self.travelled -= self.spacing
-            yield self.row + self.travelled * self.direction
-
-
 class Controller:
     """Key actions and the time stepping of one Simulation shown by one Renderer.
 
@@ -97,7 +71,6 @@ class Controller:
         self.sim, self.renderer, self.folder = sim, renderer, Path(folder)
         self.running, self.paused, self.show_help = True, False, False
         self.param = next(iter(TUNABLE))
-        self.stream = None
         self.recording, self.next_capture = None, 0.0
         self.diverged = None
         self.cursor = (0.5, 0.5)
@@ -124,25 +97,18 @@ class Controller:
         return 0.0 if self.paused else self._run(steps)
 
     def _run(self, steps):
-        start = self.sim.time
+        start, pouring = self.sim.time, self.sim.is_pouring()
         try:
             for _ in range(steps):
-                dt = self.sim.step()
-                if self.stream is not None:
-                    self._pour(dt)
+                self.sim.step()
         except SimulationDiverged as err:
             self.paused, self.diverged = True, str(err)
             self.say(f"paused: {err}")
+        if pouring and not self.sim.is_pouring() and self.sim.particle_count >= self.sim.capacity:
+            self.say(f"capacity full: {self.sim.capacity} particles (stream stopped)")
         if self.recording is not None and self.sim.time >= self.next_capture:
             self._capture()
         return self.sim.time - start
-
-    def _pour(self, dt):
-        for row in self.stream.rows(dt):
-            if self.sim.add_particles(row, self.stream.velocity) < len(row):
-                self.stream = None
-                self.say(f"capacity full: {self.sim.capacity} particles (stream stopped)")
-                return
 
     # --- actions ----------------------------------------------------------------------
     def cycle_model(self):
@@ -152,8 +118,14 @@ class Controller:
         self.say(f"model: {model}")
 
     def toggle_stream(self):
-        self.stream = None if self.stream is not None else Stream(self.sim)
-        self.say(f"spill: {'on' if self.stream is not None else 'off'}")
+        sim = self.sim
+        if sim.nozzle is None:  # no emitter in the scene: a jet down from the top middle
+            w, h = sim.scene.domain
+            speed = STREAM_SPEED * sim.params["sound_speed"]
+            sim.nozzle = Nozzle((0.5 * w, h - 2.0 * sim.spacing), (0.0, -speed), max(4.0 * sim.spacing, 0.04 * w),
+                                sim.spacing)
+        sim.pouring = not sim.is_pouring()
+        self.say(f"spill: {'on' if sim.pouring else 'off'}")
 
     def drop(self):
         x, y = self.domain_point(self.cursor)
@@ -180,7 +152,7 @@ class Controller:
 
     def reset(self):
         self.sim.reset()
-        self.stream, self.diverged = None, None
+        self.paused, self.diverged = False, None
         self.next_capture = 0.0
         self.say("reset")
 
@@ -293,7 +265,7 @@ class Controller:
         sim = self.sim
         full = " (full)" if sim.particle_count >= sim.capacity else ""
         state = ["diverged, paused" if self.diverged else "paused" if self.paused else "running"]
-        if self.stream is not None:
+        if sim.is_pouring():
             state.append("spill")
         if self.recording is not None:
             state.append("recording")

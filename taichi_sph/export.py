@@ -24,7 +24,9 @@ def check_output_path(path, suffixes=ANIMATION_SUFFIXES):
         raise ConfigError(f"output '{path}': unsupported extension '{suffix or '(none)'}'; use {', '.join(suffixes)}")
     if suffix == ".mp4" and importlib.util.find_spec("imageio_ffmpeg") is None:
         raise ConfigError(f"output '{path}': .mp4 needs imageio-ffmpeg (pip install imageio-ffmpeg); .gif works without it")
-    folder = path.parent if str(path.parent) else Path(".")
+    folder = path.parent
+    if path.is_dir():
+        raise ConfigError(f"output '{path}' is a folder")
     if not folder.is_dir():
         raise ConfigError(f"output '{path}': folder '{folder}' does not exist")
     if not os.access(folder, os.W_OK) or (path.exists() and not os.access(path, os.W_OK)):
@@ -35,10 +37,13 @@ def check_output_path(path, suffixes=ANIMATION_SUFFIXES):
 def _atomic(path, write):
     """Call write(temporary_path), then rename the temporary file onto `path`."""
     path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=path.suffix, dir=path.parent if str(path.parent) else ".")
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=path.suffix, dir=path.parent)
     os.close(fd)
     try:
         write(tmp)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; give the file the usual mode
         os.replace(tmp, path)
     finally:
         if os.path.exists(tmp):

@@ -18,34 +18,34 @@ class SmoothingKernels:
     def __init__(self, h):
         self.support_radius = self.h = float(h)
         self.h2 = self.h * self.h
-        self.density_coef = 3.0 / (math.pi * h**6)  # eq. 6, right in the paper
+        self.quartic_coef = 3.0 / (math.pi * h**6)  # eq. 6, right in the paper
         self.spiky_coef = 10.0 / (math.pi * h**5)  # eq. 9: the 2D constant, not the paper's 10/(3 pi h^5)
         self.viscosity_coef = 40.0 / (math.pi * h**5)  # eq. 10: the 2D constant, not the 3D 45/(pi h^6)
         self.cohesion_coef = 63.0 / (478.0 * math.pi * h * h)  # eqs. 13-15
 
     @ti.func
-    def density(self, r2):
+    def quartic(self, r2):
         """Eq. 6 as a function of r^2 (no square root needed)."""
         w = 0.0
         if r2 < self.h2:
             d = self.h2 - r2
-            w = self.density_coef * d * d
+            w = self.quartic_coef * d * d
         return w
 
     @ti.func
-    def density_gradient(self, dx, r2):
+    def quartic_gradient(self, dx, r2):
         """Gradient of eq. 6 with respect to x_i for dx = x_i - x_j."""
         g = ti.Vector([0.0, 0.0])
         if r2 < self.h2:
-            g = -4.0 * self.density_coef * (self.h2 - r2) * dx
+            g = -4.0 * self.quartic_coef * (self.h2 - r2) * dx
         return g
 
     @ti.func
-    def density_laplacian(self, r2):
+    def quartic_laplacian(self, r2):
         """2D Laplacian of eq. 6."""
         lap = 0.0
         if r2 < self.h2:
-            lap = -8.0 * self.density_coef * (self.h2 - 2.0 * r2)
+            lap = -8.0 * self.quartic_coef * (self.h2 - 2.0 * r2)
         return lap
 
     @ti.func

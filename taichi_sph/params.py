@@ -86,8 +86,8 @@ def coerce(name, value, where="parameter"):
 def _convert(name, value, spec):
     if isinstance(value, str) and spec.kind is not str:
         try:
-            return spec.kind(float(value)) if spec.kind is int and float(value).is_integer() else spec.kind(value)
-        except ValueError:
+            value = spec.kind(float(value)) if spec.kind is int and float(value).is_integer() else spec.kind(value)
+        except (ValueError, OverflowError):
             raise ConfigError(f"{name} = '{value}' is not a{'n integer' if spec.kind is int else ' number'}") from None
     if spec.kind is float and isinstance(value, (int, float)) and not isinstance(value, bool):
         value = float(value)

@@ -25,12 +25,13 @@ class FluidParticles:
         self.count = 0
         self.next_id = 0
 
-    def append(self, x, v):
-        """Add particles (positions and velocities, (k, 2) arrays); returns how many fitted."""
+    def append(self, x, v, rest_density):
+        """Add particles (positions and velocities, (k, 2) arrays) at rest density and zero
+        pressure until their first density pass; returns how many fitted."""
         k = min(len(x), self.capacity - self.count)
         if k > 0:
             ids = np.arange(self.next_id, self.next_id + k, dtype=np.int32)
-            self._write(self.count, np.asarray(x[:k], np.float32), np.asarray(v[:k], np.float32), ids)
+            self._write(self.count, np.asarray(x[:k], np.float32), np.asarray(v[:k], np.float32), ids, rest_density)
             self.count += k
             self.next_id += k
         return k
@@ -40,11 +41,14 @@ class FluidParticles:
         self.next_id = 0
 
     @ti.kernel
-    def _write(self, start: ti.i32, x: ti.types.ndarray(), v: ti.types.ndarray(), ids: ti.types.ndarray()):
+    def _write(self, start: ti.i32, x: ti.types.ndarray(), v: ti.types.ndarray(), ids: ti.types.ndarray(),
+               rest_density: ti.f32):
         for k in range(x.shape[0]):
             self.x_next[start + k] = ti.Vector([x[k, 0], x[k, 1]])
             self.v_next[start + k] = ti.Vector([v[k, 0], v[k, 1]])
             self.id_next[start + k] = ids[k]
+            self.rho[start + k] = rest_density
+            self.p[start + k] = 0.0
 
     @ti.func
     def scatter(self, destination: ti.template(), n):

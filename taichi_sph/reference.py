@@ -14,20 +14,23 @@ import math
 import numpy as np
 
 
-def density(r, h):
-    """Paper eq. 6: W = 3 / (pi h^6) (h^2 - r^2)^2, normalised in 2D (eq. 7)."""
+def quartic(r, h):
+    """Paper eq. 6, its density kernel: W = 3 / (pi h^6) (h^2 - r^2)^2, normalised in 2D (eq. 7).
+
+    Here it weighs the colour field, the Becker cohesion and the wall pressure; density
+    itself is summed with the spiky kernel (see solver.py)."""
     r = np.asarray(r, dtype=np.float64)
     return np.where(r < h, 3.0 / (math.pi * h**6) * (h * h - r * r) ** 2, 0.0)
 
 
-def density_gradient(dx, h):
+def quartic_gradient(dx, h):
     """Gradient of eq. 6 with respect to x_i, for offsets dx = x_i - x_j of shape (..., 2)."""
     dx = np.asarray(dx, dtype=np.float64)
     r2 = np.sum(dx * dx, axis=-1, keepdims=True)
     return np.where(r2 < h * h, -12.0 / (math.pi * h**6) * (h * h - r2) * dx, 0.0)
 
 
-def density_laplacian(r, h):
+def quartic_laplacian(r, h):
     """2D Laplacian of eq. 6: -24 / (pi h^6) (h^2 - 2 r^2)."""
     r = np.asarray(r, dtype=np.float64)
     return np.where(r < h, -24.0 / (math.pi * h**6) * (h * h - 2.0 * r * r), 0.0)
@@ -96,11 +99,11 @@ def radial_moment(kernel, h, power, samples=20001):
 
 
 def cohesion_line_tension_factor(kernel, spacing, h):
-    """Line tension per unit (rest density x cohesion coefficient) of a flat interface.
+    """Line tension per unit (n m x cohesion coefficient) of a flat interface.
 
     For a pairwise cohesion acceleration a_i = -k sum_j (m_j / m_i) (x_i - x_j) W(r)
     (Becker & Teschner 2007) in a fluid of number density 1 / spacing^2, the pair
     potential is phi(r) = -m k int_r^h s W(s) ds, and the 2D Kirkwood-Buff sum gives
-    sigma = -n^2 int_0^h r^2 phi dr = rho0 k / (3 spacing^2) int_0^h r^4 W(r) dr.
-    So k = sigma / (rho0 * factor), which makes one physical sigma drive either model."""
+    sigma = -n^2 int_0^h r^2 phi dr = n m k / (3 spacing^2) int_0^h r^4 W(r) dr.
+    So k = sigma / (n m factor), which makes one physical sigma drive either model."""
     return radial_moment(kernel, h, 4) / (3.0 * spacing * spacing)

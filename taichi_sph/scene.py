@@ -86,9 +86,12 @@ class Scene:
         if not path.is_file():
             raise ConfigError(f"scene file '{path}' does not exist")
         try:
-            data = tomllib.loads(path.read_text())
-        except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
+            with open(path, "rb") as f:
+                data = tomllib.load(f)
+        except tomllib.TOMLDecodeError as err:
             raise ConfigError(f"scene file '{path}' is not valid TOML: {err}") from None
+        except OSError as err:
+            raise ConfigError(f"scene file '{path}' cannot be read: {err.strerror}") from None
         return cls.from_dict(data, source=str(path))
 
     @classmethod
@@ -197,7 +200,7 @@ def _value(value, kind, label):
 
 def _pair(value, label):
     if (not isinstance(value, list) or len(value) != 2
-            or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)):
+            or not all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in value)):
         raise ConfigError(f"{label} = {value!r} must be a pair of numbers, like [0.5, 1.0]")
     return (float(value[0]), float(value[1]))
 

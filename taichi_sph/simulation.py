@@ -12,6 +12,7 @@ import numpy as np
 
 from . import reference, runtime, surface_tension as st, timestep
 from .boundaries import WallGuard, lattice, sample_boundaries
+from .emitter import Nozzle
 from .errors import ConfigError, SimulationDiverged
 from .grid import NeighbourGrid
 from .kernels import SmoothingKernels
@@ -35,7 +36,10 @@ class Simulation:
         self.params = {**DEFAULTS, **scene.params}
         p = self.params
         self.duration = p["duration"]
-        self.spacing = math.sqrt(scene.fluid_area(self.duration) / p["particles"])
+        area = scene.fluid_area(self.duration)
+        if area <= 0:
+            raise ConfigError(f"scene {scene.name} has no water by t = {self.duration:g} s (its emitter starts later)")
+        self.spacing = math.sqrt(area / p["particles"])
         self.support_radius = p["support_factor"] * self.spacing
         # density by eq. 5 with the spiky kernel of eq. 9 (see solver.py); mass calibrated so
         # that a lattice at rest starts at the rest density
@@ -92,12 +96,15 @@ class Simulation:
         """Back to the scene's first frame, keeping the parameters in force."""
         self.time, self.steps = 0.0, 0
         self.fluid.clear()
-        self.fluid.append(*self._initial)
+        self.fluid.append(*self._initial, self.params["rest_density"])
         self.guard.hits[None] = 0
         self.binding_limit = None
+        self.max_density_ratio = 1.0
         self.max_speed = float(np.max(np.linalg.norm(self._initial[1], axis=1), initial=0.0))
         self.max_acceleration = abs(self.params["gravity"])
-        self._emitted_length = 0.0
+        e = self.scene.emitter
+        self.nozzle = Nozzle(e.position, e.velocity, e.width, self.spacing) if e is not None else None
+        self.pouring = None  # None: the scene's emitter schedule; True or False: the user's choice
         self._warned_fixed_step = False
         self._apply_coefficients()
 
@@ -107,7 +114,8 @@ class Simulation:
         c.rest_density[None] = p["rest_density"]
         c.stiffness[None] = p["rest_density"] * p["sound_speed"] ** 2 / 7.0  # eq. 8: B = rho0 c^2 / 7
         c.dynamic_viscosity[None] = p["viscosity"] * p["rest_density"]
-        c.cohesion[None] = st.cohesion_coefficient(self.model, p["sigma"], p["rest_density"], self.spacing, self.support_radius)
+        c.cohesion[None] = st.cohesion_coefficient(self.model, p["sigma"], self.mass / self.spacing**2, self.spacing,
+                                                   self.support_radius)
         c.sigma[None] = p["sigma"]
         c.normal_threshold[None] = p["normal_threshold"] / self.support_radius
         c.gravity[None] = p["gravity"]
@@ -188,21 +196,24 @@ class Simulation:
         """Add fluid particles at positions x (k, 2) with velocities v; returns how many fitted."""
         x = np.asarray(x, np.float64).reshape(-1, 2)
         v = np.zeros_like(x) if v is None else np.broadcast_to(np.asarray(v, np.float64), x.shape)
-        return self.fluid.append(x, v)
+        return self.fluid.append(x, v, self.params["rest_density"])
+
+    def is_pouring(self):
+        """Whether the nozzle pours now: the user's choice, else the scene's schedule."""
+        if self.nozzle is None:
+            return False
+        if self.pouring is not None:
+            return self.pouring
+        e = self.scene.emitter
+        return e is not None and e.start <= self.time < e.stop
 
     def _emit(self, dt):
-        e = self.scene.emitter
-        if e is None or not (e.start <= self.time < e.stop):
+        if not self.is_pouring():
             return
-        self._emitted_length += e.speed * dt
-        direction = np.array(e.velocity) / e.speed
-        across = np.array([-direction[1], direction[0]])
-        count = max(1, int(round(e.width / self.spacing)))
-        offsets = (np.arange(count) - 0.5 * (count - 1)) * self.spacing
-        while self._emitted_length >= self.spacing:
-            self._emitted_length -= self.spacing
-            row = np.array(e.position) + offsets[:, None] * across + self._emitted_length * direction
-            self.add_particles(row, e.velocity)
+        for row in self.nozzle.rows(dt):
+            if self.add_particles(row, self.nozzle.velocity) < len(row):
+                self.pouring = False  # capacity is full
+                return
 
     @property
     def particle_count(self):

@@ -48,8 +48,8 @@ class WCSPHSolver:
     def _step(self, n: ti.i32, nb: ti.i32, dt: ti.f32, model: ti.template(), gravity_on: ti.template()):
         """The whole step in one launch (launches dominate small scenes): every top-level
         loop in the passes below runs in parallel, one after the other."""
-        self.fluid_grid.place(self.fluid.x_next, n)  # bin the moved particles by cell ...
-        self.fluid.scatter(self.fluid_grid.destination, n)  # ... and reorder the arrays so
+        self.fluid_grid.place(self.fluid.x_next, n)  # bin the moved particles by cell
+        self.fluid.scatter(self.fluid_grid.destination, n)  # reorder the arrays by cell
         self.stats[None] = ti.Vector([0.0, 0.0, 0.0, 0.0])
         self.density_pass(n)
         if ti.static(self.has_boundary):
@@ -103,7 +103,7 @@ class WCSPHSolver:
     @ti.func
     def _extrapolate_pressure(self, b, f, acc: ti.template()):
         dx = self.boundary.x[b] - self.fluid.x[f]
-        w = self.kernels.density(dx.dot(dx))
+        w = self.kernels.quartic(dx.dot(dx))
         acc += w * ti.Vector([self.fluid.p[f] - self.fluid.rho[f] * self.c.gravity[None] * dx[1], 1.0])
 
     # --- forces and integration -----------------------------------------------------
@@ -146,6 +146,7 @@ class WCSPHSolver:
                 # plus Monaghan's artificial viscosity on approaching pairs (B&T 2007, eq. 10)
                 pressure = fluid.p[i] / rho_i**2 + fluid.p[j] / rho_j**2
                 pressure += self._artificial_viscosity(dx, r2, fluid.v[i] - fluid.v[j], rho_i + rho_j)
+                # the lattice gradient correction applies to the whole gradient term, Pi included
                 a -= self.gradient_scale * self.mass * pressure * kernels.spiky_gradient(dx, r)
                 # viscosity, eq. 10 as Mueller 2003: mu / rho_i sum m_j (v_j - v_i) / rho_j lap W
                 a += (c.dynamic_viscosity[None] * self.mass / (rho_i * rho_j) * kernels.viscosity_laplacian(r)
@@ -182,5 +183,5 @@ class WCSPHSolver:
             pressure = self.fluid.p[i] / rho_i**2 + self.boundary.p[j] / rho_b**2
             pressure += self._artificial_viscosity(dx, r2, self.fluid.v[i], rho_i + rho_b)
             a -= self.gradient_scale * mb * pressure * self.kernels.spiky_gradient(dx, r)
-            a -= (self.c.dynamic_viscosity[None] * mb / (rho_i * rho_i) * self.kernels.viscosity_laplacian(r)
+            a -= (self.c.dynamic_viscosity[None] * mb / (rho_i * rho_b) * self.kernels.viscosity_laplacian(r)
                   * self.fluid.v[i])

@@ -23,15 +23,16 @@ NONE, BECKER, BECKER_PAPER, BRACKBILL, BRACKBILL_PAPER = 0, 1, 2, 3, 4
 MODEL_IDS = {"none": NONE, "becker": BECKER, "becker_paper": BECKER_PAPER, "brackbill": BRACKBILL,
              "brackbill_paper": BRACKBILL_PAPER}
 COLOUR_FIELD_MODELS = (BRACKBILL, BRACKBILL_PAPER)
-COHESION_KERNELS = {BECKER: reference.density, BECKER_PAPER: reference.paper_cohesion}
+COHESION_KERNELS = {BECKER: reference.quartic, BECKER_PAPER: reference.paper_cohesion}
 
 
-def cohesion_coefficient(model, sigma, rest_density, spacing, support_radius):
-    """k of a_i = -k sum_j (x_i - x_j) W(r) that gives line tension sigma (0 for other models)."""
+def cohesion_coefficient(model, sigma, mass_density, spacing, support_radius):
+    """k of a_i = -k sum_j (x_i - x_j) W(r) that gives line tension sigma (0 for other models);
+    mass_density is n m, the particle mass over the lattice cell dx^2."""
     if model not in COHESION_KERNELS:
         return 0.0
     factor = reference.cohesion_line_tension_factor(COHESION_KERNELS[model], spacing, support_radius)
-    return sigma / (rest_density * factor)
+    return sigma / (mass_density * factor)
 
 
 @ti.func
@@ -39,7 +40,7 @@ def cohesion_kernel(kernels: ti.template(), model: ti.template(), r2, r):
     """The W of eq. 12 for a Becker model (the compile-time `model` picks it)."""
     w = 0.0
     if ti.static(model == BECKER):
-        w = kernels.density(r2)
+        w = kernels.quartic(r2)
     elif ti.static(model == BECKER_PAPER):
         w = kernels.paper_cohesion(r)
     return w
@@ -77,8 +78,8 @@ class ColourField:
         # n = sum_j m_j / rho_j grad W_ij and lap c = sum_j m_j / rho_j lap W_ij (eqs. 3-4)
         dx = self.fluid.x[i] - self.fluid.x[j]
         r2 = dx.dot(dx)
-        g = self.kernels.density_gradient(dx, r2)
-        acc += ti.Vector([g[0], g[1], self.kernels.density_laplacian(r2)]) / self.fluid.rho[j]
+        g = self.kernels.quartic_gradient(dx, r2)
+        acc += ti.Vector([g[0], g[1], self.kernels.quartic_laplacian(r2)]) / self.fluid.rho[j]
 
     @ti.func
     def _curvature(self, threshold, n):
@@ -101,8 +102,8 @@ class ColourField:
             r2 = dx.dot(dx)
             volume = 1.0 / self.fluid.rho[j]  # times the mass, which cancels in the ratio
             unit_i = self.normal[i].normalized()
-            acc[0] += volume * (nj.normalized() - unit_i).dot(self.kernels.density_gradient(dx, r2))
-            acc[1] += volume * self.kernels.density(r2)
+            acc[0] += volume * (nj.normalized() - unit_i).dot(self.kernels.quartic_gradient(dx, r2))
+            acc[1] += volume * self.kernels.quartic(r2)
 
     @ti.func
     def acceleration(self, model: ti.template(), i, rho_i, sigma, threshold):

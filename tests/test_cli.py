@@ -28,7 +28,7 @@ def test_headless_gif_has_the_frames_and_they_change(tmp_path):
     assert frames.shape == (5, 96, 160, 3)  # t = 0 and four more
     assert np.abs(frames[0].astype(int) - frames[-1].astype(int)).mean() > 1.0
     summary = result.stdout.strip().splitlines()[-1]
-    assert "300 particles" in summary or "particles" in summary and "steps/s" in summary
+    assert summary.startswith("dam_break: ") and " particles, " in summary and "steps/s" in summary
     data = np.load(dump)
     assert data["x"].shape[0] == 5 and np.allclose(data["time"], [0, 0.05, 0.1, 0.15, 0.2])
 
@@ -52,6 +52,12 @@ def test_png_is_one_frame(tmp_path):
     (["--arch", "gpu"], "invalid choice: 'gpu'"),
     (["--out", "OUT.avi"], "unsupported extension '.avi'"),
     (["--out", "/nonexistent/dir/x.gif"], "folder '/nonexistent/dir' does not exist"),
+    (["--out", "."], "unsupported extension '(none)'"),
+    (["--set", "duration=nan"], "duration = nan is not a finite number"),
+    (["--set", "sigma=-1"], "sigma = -1.0 is out of range"),
+    (["--duration", "-2"], "duration = -2.0 is out of range"),
+    (["--scene", "/nonexistent.toml"], "scene file '/nonexistent.toml' does not exist"),
+    (["--dump", "states.csv"], "unsupported extension '.csv'; use .npz"),
 ])
 def test_bad_input_gives_one_clear_message(tmp_path, args, message):
     argv = ["--headless", *args] + ([] if "--out" in args else ["--out", str(tmp_path / "x.gif")])

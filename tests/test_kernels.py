@@ -16,7 +16,7 @@ def radial_integral(kernel, h, samples=200001):
     return float(np.sum(0.5 * (f[1:] + f[:-1])) * (r[1] - r[0]))
 
 
-@pytest.mark.parametrize("kernel", [ref.density, ref.spiky])
+@pytest.mark.parametrize("kernel", [ref.quartic, ref.spiky])
 def test_kernels_integrate_to_one_over_the_plane(kernel):
     assert radial_integral(kernel, H) == pytest.approx(1.0, abs=1e-6)
 
@@ -42,13 +42,13 @@ def test_lattice_sums(ratio, expected):
     # sum of W V over a lattice is the notes' figure (physics.md), within 2 % of 1 for eq. 6;
     # the peaked spiky kernel sums to 1.27 at h = 2 dx, which the mass calibration absorbs
     dx = H / ratio
-    assert ref.lattice_sum(ref.density, dx, H) * dx * dx == pytest.approx(expected, abs=1e-4)
+    assert ref.lattice_sum(ref.quartic, dx, H) * dx * dx == pytest.approx(expected, abs=1e-4)
     assert ref.lattice_sum(ref.spiky, dx, H) * dx * dx > 1.0
     reach = int(ratio) + 1
     k = np.arange(-reach, reach + 1) * dx
     gx, gy = np.meshgrid(k, k)
     offsets = np.stack([gx.ravel(), gy.ravel()], axis=1)
-    for gradient in (ref.density_gradient, ref.spiky_gradient):
+    for gradient in (ref.quartic_gradient, ref.spiky_gradient):
         assert np.abs(gradient(offsets, H).sum(axis=0) * dx * dx).max() < 1e-9 / H
 
 
@@ -56,7 +56,7 @@ def test_gradients_match_finite_differences():
     rng = np.random.default_rng(1)
     dx = rng.uniform(-H, H, size=(200, 2)) * 0.7
     eps = 1e-7
-    for value, gradient in ((ref.density, ref.density_gradient), (ref.spiky, ref.spiky_gradient)):
+    for value, gradient in ((ref.quartic, ref.quartic_gradient), (ref.spiky, ref.spiky_gradient)):
         for axis in (0, 1):
             step = np.zeros(2)
             step[axis] = eps
@@ -79,9 +79,9 @@ def test_taichi_kernels_agree_with_numpy(ti_cpu):
             d = ti.Vector([dx[i, 0], dx[i, 1]])
             r2 = d.dot(d)
             r = ti.sqrt(r2)
-            g = kernels.density_gradient(d, r2)
+            g = kernels.quartic_gradient(d, r2)
             s = kernels.spiky_gradient(d, r)
-            values = [kernels.density(r2), kernels.spiky(r), kernels.density_laplacian(r2),
+            values = [kernels.quartic(r2), kernels.spiky(r), kernels.quartic_laplacian(r2),
                       kernels.viscosity_laplacian(r), kernels.paper_cohesion(r), g[0], s[0], s[1]]
             for k in ti.static(range(8)):
                 out[i, k] = values[k]
@@ -89,8 +89,8 @@ def test_taichi_kernels_agree_with_numpy(ti_cpu):
     evaluate(dx, out)
     d64 = dx.astype(np.float64)
     r = np.linalg.norm(d64, axis=1)
-    expected = np.stack([ref.density(r, H), ref.spiky(r, H), ref.density_laplacian(r, H), ref.viscosity_laplacian(r, H),
-                         ref.paper_cohesion(r, H), ref.density_gradient(d64, H)[:, 0], *ref.spiky_gradient(d64, H).T], axis=1)
+    expected = np.stack([ref.quartic(r, H), ref.spiky(r, H), ref.quartic_laplacian(r, H), ref.viscosity_laplacian(r, H),
+                         ref.paper_cohesion(r, H), ref.quartic_gradient(d64, H)[:, 0], *ref.spiky_gradient(d64, H).T], axis=1)
     scale = np.abs(expected).max(axis=0)
     near_edge = np.abs(r - H) < 1e-6 * H  # f32 and f64 may disagree which side of h these fall
     assert np.abs(out[~near_edge] - expected[~near_edge]).max(axis=0).max() <= 1e-5 * scale.max()

@@ -19,7 +19,7 @@ def run(geometry, base, seconds, **params):
     try:
         sim.advance(seconds)
     except SimulationDiverged as err:
-        assert err.quantity in ("velocity", "speed", "density") and f"t = " in str(err)
+        assert err.quantity in ("velocity", "speed", "density") and "t = " in str(err)
         assert "raise" in str(err) or "lower" in str(err)  # names the parameter to change
         return sim, err
     s = sim.state()
@@ -76,7 +76,8 @@ def test_fixed_time_step_above_the_limit_warns_once(ti_cpu, capsys):
 @pytest.mark.parametrize("particles", [1, 2, 50])
 def test_tiny_particle_counts(ti_cpu, particles):
     sim, err = run(DROP, DROP_PARAMS, 0.01, particles=particles)
-    assert err is None and sim.particle_count == particles if particles == 1 else True
+    assert err is None
+    assert sim.particle_count >= particles // 2 and sim.particle_count <= 2 * particles
 
 
 def test_adding_particles_up_to_capacity_and_past_it(ti_cpu):
