@@ -5,9 +5,9 @@ that fill each solid rectangle and, for a walled domain, a band as thick as the 
 radius outside each side. They add to the fluid's density (paper eq. 5) and push back
 with a pressure extrapolated from the fluid next to them (Adami, Hu & Adams 2012), so
 that a particle pressed towards a wall meets the pressure of the water behind it.
-Departure from Akinci et al. 2012 (one layer, mirrored pressure): mirroring lets the
-bottom row of a resting tank sink into the floor under the rows above it (measured:
-a 0.2 m tank at rest blew up to 8 m/s in 0.1 s), extrapolation does not.
+Departure from Akinci et al. 2012 (one layer, mirrored pressure): with mirroring the
+wall pushes with the bottom particle's own pressure, so a bottom row pressed by the
+higher pressure above it is pushed into the floor instead of back.
 
 The guard is a backstop: if a step would carry a particle into a solid or out of the
 domain, the particle stops at the face and loses its normal velocity. Every such event

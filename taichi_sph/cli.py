@@ -14,7 +14,9 @@ from .errors import ConfigError, SimulationDiverged, SPHError
 from .params import PARAMS, SURFACE_TENSION_MODELS, parse_assignment
 from .runtime import ARCHES
 
-EPILOG = "parameters for --set (also the keys of a scene file's [params] table):\n" + "\n".join(
+EPILOG = ("other commands:\n  python main.py bench [--quick]   the speed-accuracy matrix\n"
+          "  python main.py paper             the paper's Figures 2-4 beside ours\n\n"
+          "parameters for --set (also the keys of a scene file's [params] table):\n") + "\n".join(
     f"  {name:<18} {spec.help}" + (f" [{spec.unit}]" if spec.unit else "") for name, spec in PARAMS.items())
 
 

@@ -10,7 +10,8 @@ class ConfigError(SPHError):
 
 
 class SimulationDiverged(SPHError):
-    """The run became non-physical (NaN, a particle outside the domain, a runaway speed)."""
+    """The run became non-physical: a NaN or infinite velocity, a speed above the sound
+    speed, or a density far above rest. `quantity` names which, `time` says when."""
 
     def __init__(self, message, quantity, time):
         super().__init__(message)
