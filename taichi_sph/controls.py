@@ -272,6 +272,7 @@ class Controller:
         return [
             f"t = {sim.time:.3f} s, {sim.particle_count} / {sim.capacity} particles{full}",
             f"model {sim.params['surface_tension']}, {self.param} = {sim.params[self.param]:g}",
+            f"dt = {sim.dt:.2e} s ({sim.binding_limit or 'no'} limit)",
             ", ".join(state),
             self.message,
         ]

@@ -98,7 +98,7 @@ class Simulation:
         self.fluid.clear()
         self.fluid.append(*self._initial, self.params["rest_density"])
         self.guard.hits[None] = 0
-        self.binding_limit = None
+        self.binding_limit, self.dt = None, 0.0
         self.max_density_ratio = 1.0
         self.max_speed = float(np.max(np.linalg.norm(self._initial[1], axis=1), initial=0.0))
         self.max_acceleration = abs(self.params["gravity"])
@@ -159,6 +159,7 @@ class Simulation:
         self.solver.step(dt, self.model, self.params["gravity"] != 0.0)
         self.time += dt
         self.steps += 1
+        self.dt = dt
         self._check_stats()
         return dt
 

@@ -199,10 +199,27 @@ def test_divergence_pauses_and_shows_the_message(controller, capsys):
     controller.advance(200)
     assert controller.paused and controller.diverged.startswith("simulation diverged")
     assert lines(capsys) == [f"paused: {controller.diverged}"]
-    assert controller.status_lines()[2] == "diverged, paused"
+    assert controller.status_lines()[3] == "diverged, paused"
 
 
 def test_readme_shows_the_key_map():
     readme = (ROOT / "README.md").read_text()
     for labels, text in help_rows():
         assert f"| {' / '.join(f'`{k}`' for k in labels)} | {text} |" in readme
+
+
+def test_status_shows_the_binding_time_step_limit(controller):
+    controller.advance(3)
+    assert controller.status_lines()[2].endswith("(acoustic limit)")
+    controller.sim.set_param("time_step", 1e-6)
+    controller.advance(1)
+    assert controller.status_lines()[2] == "dt = 1.00e-06 s (fixed limit)"
+
+
+def test_r_after_a_divergence_resumes(controller, capsys):
+    controller.sim.set_param("time_step", 0.02)
+    controller.advance(200)
+    assert controller.paused
+    controller.sim.set_param("time_step", 0.0)
+    controller.press("r")
+    assert not controller.paused and controller.diverged is None and controller.sim.time == 0.0
