@@ -19,6 +19,8 @@ import math
 import numpy as np
 import taichi as ti
 
+from . import reference
+
 
 def lattice(lo, hi, spacing):
     """Cell-centred square lattice filling [lo, hi] with a spacing close to `spacing`.
@@ -30,6 +32,17 @@ def lattice(lo, hi, spacing):
     ys = lo[1] + (np.arange(counts[1]) + 0.5) * steps[1]
     gx, gy = np.meshgrid(xs, ys)
     return np.stack([gx.ravel(), gy.ravel()], axis=1), steps
+
+
+def hexagonal_lattice(lo, hi, spacing):
+    """Hexagonal lattice filling [lo, hi] with one particle per spacing^2: rows sqrt(3)/2
+    pitch apart, odd rows shifted by half a pitch and one particle shorter."""
+    pitch = spacing * reference.HEX_PITCH
+    counts = [max(1, int(round((hi[0] - lo[0]) / pitch))), max(1, int(round((hi[1] - lo[1]) / (pitch * math.sqrt(0.75)))))]
+    sx, sy = (hi[0] - lo[0]) / counts[0], (hi[1] - lo[1]) / counts[1]
+    rows = [np.stack([lo[0] + (np.arange(counts[0] - (j % 2)) + 0.5 + 0.5 * (j % 2)) * sx,
+                      np.full(counts[0] - (j % 2), lo[1] + (j + 0.5) * sy)], axis=1) for j in range(counts[1])]
+    return np.concatenate(rows)
 
 
 def sample_boundaries(domain, walls, solids, spacing, support_radius):

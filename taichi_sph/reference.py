@@ -70,24 +70,32 @@ def paper_cohesion(r, h):
     return np.where(r < h, 63.0 / (478.0 * math.pi * h * h) * (66.0 - quintic), 0.0)
 
 
-def lattice_sum(kernel, spacing, h):
-    """Sum of kernel(|x|) over a square lattice of the given spacing, centred on a node."""
-    reach = int(math.ceil(h / spacing)) + 1
-    k = np.arange(-reach, reach + 1) * spacing
-    gx, gy = np.meshgrid(k, k)
-    return float(np.sum(kernel(np.hypot(gx, gy), h)))
+HEX_PITCH = math.sqrt(2.0 / math.sqrt(3.0))  # hexagonal pitch with one particle per spacing^2
 
 
-def gradient_normalisation(gradient, spacing, h, volume):
-    """-(1/2) sum_j V grad W(x_ij) . x_ij over a square lattice: 1 for an exact gradient.
+def lattice_offsets(spacing, h, packing="square"):
+    """Offsets (n, 2) from one node to every node within h + spacing of it, on a square
+    lattice of the given spacing or a hexagonal one of the same number density."""
+    pitch = spacing * (HEX_PITCH if packing == "hexagonal" else 1.0)
+    row = pitch * (math.sqrt(3.0) / 2.0 if packing == "hexagonal" else 1.0)
+    reach = int(math.ceil(h / min(pitch, row))) + 1
+    j, i = np.meshgrid(np.arange(-reach, reach + 1), np.arange(-reach, reach + 1))
+    shift = 0.5 * (j % 2) if packing == "hexagonal" else 0.0
+    return np.stack([((i + shift) * pitch).ravel(), (j * row).ravel()], axis=1)
+
+
+def lattice_sum(kernel, spacing, h, packing="square"):
+    """Sum of kernel(|x|) over a lattice of the given spacing, centred on a node."""
+    return float(np.sum(kernel(np.linalg.norm(lattice_offsets(spacing, h, packing), axis=1), h)))
+
+
+def gradient_normalisation(gradient, spacing, h, volume, packing="square"):
+    """-(1/2) sum_j V grad W(x_ij) . x_ij over a lattice: 1 for an exact gradient.
 
     SPH's pressure force is only as right as this sum; with the peaked spiky kernel at
     h = 2 dx and the calibrated particle volume it is 0.70, so forces are rescaled by its
     inverse (the constant, lattice-calibrated form of Bonet & Lok's gradient correction)."""
-    reach = int(math.ceil(h / spacing)) + 1
-    k = np.arange(-reach, reach + 1) * spacing
-    gx, gy = np.meshgrid(k, k)
-    offsets = np.stack([gx.ravel(), gy.ravel()], axis=1)
+    offsets = lattice_offsets(spacing, h, packing)
     return float(-0.5 * volume * np.sum(gradient(offsets, h) * offsets))
 
 

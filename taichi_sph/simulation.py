@@ -11,7 +11,7 @@ import sys
 import numpy as np
 
 from . import reference, runtime, surface_tension as st, timestep
-from .boundaries import WallGuard, lattice, sample_boundaries
+from .boundaries import WallGuard, hexagonal_lattice, lattice, sample_boundaries
 from .emitter import Nozzle
 from .errors import ConfigError, SimulationDiverged
 from .grid import NeighbourGrid
@@ -22,7 +22,7 @@ from .scene import Scene
 from .solver import STATS, WCSPHSolver
 
 # Parameters that change the particle layout: they take effect at the next reset().
-LAYOUT_PARAMS = ("particles", "capacity", "support_factor", "rest_density")
+LAYOUT_PARAMS = ("particles", "capacity", "packing", "support_factor", "rest_density")
 # Weakly compressible means a few percent: past this the run has blown up.
 MAX_DENSITY_RATIO = 1.5
 
@@ -43,9 +43,10 @@ class Simulation:
         self.support_radius = p["support_factor"] * self.spacing
         # density by eq. 5 with the spiky kernel of eq. 9 (see solver.py); mass calibrated so
         # that a lattice at rest starts at the rest density
-        self.mass = p["rest_density"] / reference.lattice_sum(reference.spiky, self.spacing, self.support_radius)
+        packing = p["packing"]
+        self.mass = p["rest_density"] / reference.lattice_sum(reference.spiky, self.spacing, self.support_radius, packing)
         self.gradient_scale = 1.0 / reference.gradient_normalisation(
-            reference.spiky_gradient, self.spacing, self.support_radius, self.mass / p["rest_density"])
+            reference.spiky_gradient, self.spacing, self.support_radius, self.mass / p["rest_density"], packing)
 
         initial_x, initial_v = self._fluid_lattice()
         self._initial = (initial_x, initial_v)
@@ -79,7 +80,10 @@ class Simulation:
     def _fluid_lattice(self):
         xs, vs = [], []
         for box, velocity in self.scene.fluid:
-            x, _ = lattice(box.min, box.max, self.spacing)
+            if self.params["packing"] == "hexagonal":
+                x = hexagonal_lattice(box.min, box.max, self.spacing)
+            else:
+                x, _ = lattice(box.min, box.max, self.spacing)
             xs.append(x)
             vs.append(np.tile(velocity, (len(x), 1)))
         if not xs:
