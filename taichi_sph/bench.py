@@ -32,7 +32,7 @@ COLUMNS = ("case", "particles", "model", "dt_factor", "c_factor", "steps", "wall
 def cost_row(particles, steps=200):
     """Bucket with Becker: start-up (warm kernel cache) and the cost of `steps` steps."""
     started = time.perf_counter()
-    sim = Simulation.from_scene("bucket", particles=particles)
+    sim = Simulation.from_scene("bucket", particles=particles, surface_tension="becker")
     sim.step()
     startup = time.perf_counter() - started
     sim.advance(0.01)  # past the first, cheap steps while the block falls

@@ -3,7 +3,7 @@
 Figure 2: the square drop with Becker's cohesion, as printed (eqs. 12-15: `becker_paper`)
 and as we run it (`becker`). Figure 3: the same drop with Brackbill's force, as printed
 (eq. 11: `brackbill_paper`) and as we run it (`brackbill`). Figure 4: water falling into
-the bucket, at 625 particles and at the scene's default. Each experiment becomes a PNG
+the bucket, at 625 particles with Becker and at the scene's defaults. Each experiment becomes a PNG
 strip of frames, one row per setting, with its roundness over time printed.
 """
 
@@ -20,7 +20,7 @@ from .simulation import Simulation
 EXPERIMENTS = (
     ("figure2_becker_drop", "drop", ({"surface_tension": "becker_paper"}, {"surface_tension": "becker"})),
     ("figure3_brackbill_drop", "drop", ({"surface_tension": "brackbill_paper"}, {"surface_tension": "brackbill"})),
-    ("figure4_bucket", "bucket", ({"particles": 625}, {})),
+    ("figure4_bucket", "bucket", ({"particles": 625, "surface_tension": "becker"}, {})),
 )
 FRAMES = 6
 

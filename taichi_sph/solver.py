@@ -1,11 +1,12 @@
 """The weakly compressible SPH passes of one time step.
 
 A step is one kernel launch: bin and reorder the fluid (grid.py), the density pass
-(eqs. 5 and 8), the wall-pressure pass, the colour-field passes when Brackbill is on,
-and one force pass that also integrates (symplectic Euler). Choices that a scene fixes (surface-tension model, gravity on or
-off, boundaries present) are compile-time switches, so what a run does not use is not
-compiled; values a user may change live (sigma, viscosity, sound speed, gravity) sit in
-0-D fields and change without a recompile.
+(eqs. 5 and 8, summed with eq. 9's spiky kernel), the wall-pressure pass, the
+colour-field passes when Brackbill is on, and one force pass that also integrates
+(symplectic Euler). Choices that a run fixes (surface-tension model, gravity on or off,
+walls present) are compile-time switches, so what a run does not use is not compiled;
+values a user may change live (sigma, viscosity, sound speed, gravity) sit in 0-D fields
+and change without a recompile.
 """
 
 import taichi as ti
@@ -61,7 +62,11 @@ class WCSPHSolver:
     # --- density and pressure -------------------------------------------------------
     @ti.func
     def density_pass(self, n):
-        """rho_i = sum_j m_j W_ij over fluid and boundary (eq. 5); Tait pressure (eq. 8)."""
+        """rho_i = sum_j m_j W_ij over fluid and boundary (eq. 5); Tait pressure (eq. 8).
+
+        Departure from eq. 5's kernel: W is eq. 9's spiky kernel, the one whose gradient the
+        pressure force uses. With eq. 6's kernel here the pair is not variationally
+        consistent and the stiff Tait equation pumps energy in (README, measured)."""
         for i in range(n):
             xi = self.fluid.x[i]
             rho = 0.0
