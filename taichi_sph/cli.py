@@ -6,12 +6,13 @@ diverges writes the frames it has, says so, and exits with status 3.
 """
 
 import argparse
+import math
 import sys
 import time
 
 from . import app
 from .errors import ConfigError, SimulationDiverged, SPHError
-from .params import PARAMS, SURFACE_TENSION_MODELS, parse_assignment
+from .params import PARAMS, QUALITY, SURFACE_TENSION_MODELS, parse_assignment
 from .runtime import ARCHES
 
 EPILOG = ("other commands:\n  python main.py bench [--quick]   the speed-accuracy matrix\n"
@@ -33,6 +34,8 @@ def build_parser():
     parser.add_argument("--scene", default="bucket", metavar="NAME|FILE",
                         help="a scene in assets/scenes (bucket, drop, dam_break, spill) or a .toml file")
     parser.add_argument("--model", choices=SURFACE_TENSION_MODELS, help="surface-tension model")
+    parser.add_argument("--quality", choices=list(QUALITY), default="balanced",
+                        help="fast: twice the time step; accurate: twice the sound speed (README: measured)")
     parser.add_argument("--particles", type=int, metavar="N", help="fluid particles (sets the spacing)")
     parser.add_argument("--capacity", type=int, metavar="N",
                         help=f"most fluid particles, room for spills and drops (default: automatic; "
@@ -89,7 +92,7 @@ def run(argv):
     from . import export
     from .scene import Scene
 
-    scene = Scene.load(args.scene).with_params(**overrides_from(args))
+    scene = Scene.load(args.scene).with_quality(args.quality).with_params(**overrides_from(args))
     size = parse_size(args.size) if args.size else scene.render_size
     if args.out:
         export.check_output_path(args.out)
@@ -156,7 +159,7 @@ def headless(scene, size, args):
     started = time.perf_counter()
     sim, renderer = start(scene, size, args.arch)
     fps = sim.params["fps"]
-    frame_count = max(1, int(round(sim.duration * fps)))
+    frame_count = max(1, math.ceil(sim.duration * fps - 1e-9))  # the last frame lands on the duration
     frames, records, error = [], [], None
 
     def capture():
@@ -170,7 +173,7 @@ def headless(scene, size, args):
         with _progress(args.quiet) as progress:
             task = progress.add_task(scene.name, total=frame_count)
             for k in range(1, frame_count + 1):
-                sim.advance(k / fps - sim.time)
+                sim.advance(min(k / fps, sim.duration) - sim.time)
                 capture()
                 progress.update(task, completed=k)
     except (SimulationDiverged, KeyboardInterrupt) as err:

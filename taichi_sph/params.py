@@ -60,6 +60,14 @@ DEFAULTS = {
 }
 assert DEFAULTS.keys() == PARAMS.keys()
 
+# Speed-accuracy presets, chosen from `python main.py bench` (README): scale factors on the
+# scene's own time_step_factor and sound_speed.
+QUALITY = {
+    "fast": {"time_step_factor": 2.0},  # half the steps; tank and drop errors unchanged
+    "balanced": {},  # the scene as written
+    "accurate": {"sound_speed": 2.0},  # hydrostatic error 0.24 -> 0.09, twice the steps
+}
+
 
 def suggest(name, candidates):
     """' (did you mean X?)' for the nearest candidate, or ''."""

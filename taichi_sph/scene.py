@@ -14,7 +14,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from .errors import ConfigError
-from .params import PARAMS, coerce, suggest
+from .params import DEFAULTS, QUALITY, coerce, suggest
 
 try:
     import tomllib
@@ -125,6 +125,13 @@ class Scene:
         """A copy with parameters overridden (checked by name, type and range)."""
         checked = {k: coerce(k, v) for k, v in overrides.items() if v is not None}
         return replace(self, params={**self.params, **checked})
+
+    def with_quality(self, name):
+        """A copy with a speed-accuracy preset of params.QUALITY applied."""
+        if name not in QUALITY:
+            raise ConfigError(f"unknown quality '{name}'{suggest(str(name), QUALITY)}; known: {', '.join(QUALITY)}")
+        params = {**DEFAULTS, **self.params}
+        return self.with_params(**{key: params[key] * factor for key, factor in QUALITY[name].items()})
 
     def validate(self, source):
         w, h = self.domain

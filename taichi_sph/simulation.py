@@ -69,12 +69,13 @@ class Simulation:
         self.reset()
 
     @classmethod
-    def from_scene(cls, scene="bucket", arch=None, **overrides):
-        """A simulation of a scene (a name in assets/scenes, a .toml path, or a Scene),
-        with parameter overrides by the names in params.PARAMS."""
+    def from_scene(cls, scene="bucket", arch=None, quality="balanced", **overrides):
+        """A simulation of a scene (a name in assets/scenes, a .toml path, or a Scene), with
+        a speed-accuracy preset (fast, balanced, accurate) and then parameter overrides by
+        the names in params.PARAMS."""
         if not isinstance(scene, Scene):
             scene = Scene.load(scene)
-        return cls(scene.with_params(**overrides), arch=arch)
+        return cls(scene.with_quality(quality).with_params(**overrides), arch=arch)
 
     # --- set-up -----------------------------------------------------------------------
     def _fluid_lattice(self):

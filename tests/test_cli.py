@@ -114,3 +114,15 @@ def test_ctrl_c_keeps_the_frames_so_far(tmp_path):
     assert "interrupted" in err and "Traceback" not in err
     assert len(iio.imread(out)) >= 2
     assert [p.name for p in tmp_path.iterdir()] == ["partial.gif"]  # no temporary file left
+
+
+def test_quality_presets_scale_the_scene_and_yield_to_explicit_settings():
+    from taichi_sph.scene import Scene
+
+    scene = Scene.load("bucket")
+    assert scene.with_quality("fast").params["time_step_factor"] == 2.0
+    assert scene.with_quality("accurate").params["sound_speed"] == 2 * scene.params["sound_speed"]
+    assert scene.with_quality("balanced").params == scene.params
+    assert scene.with_quality("fast").with_params(time_step_factor=1.5).params["time_step_factor"] == 1.5
+    result = run("--headless", "--quality", "quick", "--out", "x.gif")
+    assert result.returncode == 2 and "invalid choice: 'quick'" in result.stderr
