@@ -83,12 +83,16 @@ class WCSPHSolver:
     @ti.func
     def _fluid_density(self, i, j, rho: ti.template()):
         dx = self.fluid.x[i] - self.fluid.x[j]
-        rho += self.mass * self.kernels.spiky(dx.norm())
+        r2 = dx.dot(dx)
+        if r2 < self.kernels.h2:  # two thirds of the 3 x 3 cells' particles are out of reach
+            rho += self.mass * self.kernels.spiky(ti.sqrt(r2))
 
     @ti.func
     def _boundary_density(self, i, j, rho: ti.template()):
         dx = self.fluid.x[i] - self.boundary.x[j]
-        rho += self.boundary.mass[j] * self.kernels.spiky(dx.norm())
+        r2 = dx.dot(dx)
+        if r2 < self.kernels.h2:
+            rho += self.boundary.mass[j] * self.kernels.spiky(ti.sqrt(r2))
 
     # --- wall pressure ------------------------------------------------------------------
     @ti.func
