@@ -180,7 +180,7 @@ class Simulation:
             self.step(dt)
 
     def _check_stats(self):
-        stats = dict(zip(STATS, self.solver.stats[None].to_numpy().tolist()))
+        stats = dict(zip(STATS, self.solver.stats.to_numpy().tolist()))
         self.max_speed, self.max_acceleration = stats["max_speed"], stats["max_acceleration"]
         self.max_density_ratio = stats["max_density_ratio"]
         if stats["non_finite"] > 0 or not math.isfinite(self.max_speed):
