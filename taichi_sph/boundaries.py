@@ -45,11 +45,17 @@ def hexagonal_lattice(lo, hi, spacing):
     return np.concatenate(rows)
 
 
+def wall_band(spacing, support_radius):
+    """Thickness of the frozen-fluid band outside a walled domain: whole layers covering
+    the support radius."""
+    return math.ceil(support_radius / spacing) * spacing
+
+
 def sample_boundaries(domain, walls, solids, spacing, support_radius):
     """Boundary particle positions (n, 2) and volumes (n,) for the domain walls and solids."""
     parts, volumes = [], []
     if walls:
-        band = math.ceil(support_radius / spacing) * spacing
+        band = wall_band(spacing, support_radius)
         w, h = domain
         for lo, hi in (((-band, -band), (w + band, 0.0)), ((-band, h), (w + band, h + band)),
                        ((-band, 0.0), (0.0, h)), ((w, 0.0), (w + band, h))):

@@ -11,7 +11,7 @@ import sys
 import numpy as np
 
 from . import reference, runtime, surface_tension as st, timestep
-from .boundaries import WallGuard, hexagonal_lattice, lattice, sample_boundaries
+from .boundaries import WallGuard, hexagonal_lattice, lattice, sample_boundaries, wall_band
 from .emitter import Nozzle
 from .errors import ConfigError, SimulationDiverged
 from .grid import NeighbourGrid
@@ -34,8 +34,18 @@ class Simulation:
         self.arch = runtime.init(arch)
         self.scene = scene
         self.params = {**DEFAULTS, **scene.params}
-        p = self.params
-        self.duration = p["duration"]
+        self.duration = self.params["duration"]
+        self._calibrate()
+        self._initial = self._fluid_lattice()
+        self.capacity = self.params["capacity"] or self._automatic_capacity(len(self._initial[0]))
+        if self.capacity < len(self._initial[0]):
+            raise ConfigError(f"capacity = {self.capacity} is below the scene's {len(self._initial[0])} starting particles")
+        self._build_fields()
+        self.reset()
+
+    def _calibrate(self):
+        """Spacing from the particle count; particle mass and gradient scale from the lattice."""
+        p, scene = self.params, self.scene
         area = scene.fluid_area(self.duration)
         if area <= 0:
             raise ConfigError(f"scene {scene.name} has no water by t = {self.duration:g} s (its emitter starts later)")
@@ -48,14 +58,11 @@ class Simulation:
         self.gradient_scale = 1.0 / reference.gradient_normalisation(
             reference.spiky_gradient, self.spacing, self.support_radius, self.mass / p["rest_density"], packing)
 
-        initial_x, initial_v = self._fluid_lattice()
-        self._initial = (initial_x, initial_v)
-        self.capacity = p["capacity"] or self._automatic_capacity(len(initial_x))
-        if self.capacity < len(initial_x):
-            raise ConfigError(f"capacity = {self.capacity} is below the scene's {len(initial_x)} starting particles")
-
+    def _build_fields(self):
+        """Taichi fields, grids and passes for this layout."""
+        scene = self.scene
         walls_x, walls_volume = sample_boundaries(scene.domain, scene.walls, scene.solids, self.spacing, self.support_radius)
-        band = math.ceil(self.support_radius / self.spacing) * self.spacing if scene.walls else 0.0
+        band = wall_band(self.spacing, self.support_radius) if scene.walls else 0.0
         w, h = scene.domain
         self.kernels = SmoothingKernels(self.support_radius)
         self.fluid = FluidParticles(self.capacity)
@@ -66,7 +73,6 @@ class Simulation:
         self.guard = WallGuard(scene.domain, scene.solids)
         self.solver = WCSPHSolver(self.fluid, self.boundary, fluid_grid, boundary_grid, self.kernels, self.guard,
                                   self.mass, self.gradient_scale)
-        self.reset()
 
     @classmethod
     def from_scene(cls, scene="bucket", arch=None, quality="balanced", **overrides):

@@ -55,22 +55,25 @@ class ColourField:
         self.fluid, self.grid, self.kernels = fluid, grid, kernels
         size = max(1, fluid.capacity)
         self.normal = ti.Vector.field(2, ti.f32, shape=size)
+        self.unit_normal = ti.Vector.field(2, ti.f32, shape=size)  # n / |n| past the threshold, else 0
         self.laplacian = ti.field(ti.f32, shape=size)
         self.curvature = ti.field(ti.f32, shape=size)
 
     @ti.func
     def compute(self, mass, threshold, n, model: ti.template()):
         """Normals (and the Laplacian); then, for Brackbill's own CSF, the curvature."""
-        self._normals(mass, n)
+        self._normals(mass, threshold, n)
         if ti.static(model == BRACKBILL):
             self._curvature(threshold, n)
 
     @ti.func
-    def _normals(self, mass, n):
+    def _normals(self, mass, threshold, n):
         for i in range(n):
             acc = ti.Vector([0.0, 0.0, 0.0])
             self.grid.for_each_neighbour(i, self.fluid.x[i], self._gradient_pair, acc)
-            self.normal[i] = mass * ti.Vector([acc[0], acc[1]])
+            normal = mass * ti.Vector([acc[0], acc[1]])
+            self.normal[i] = normal
+            self.unit_normal[i] = normal.normalized() if normal.norm() > threshold else ti.Vector([0.0, 0.0])
             self.laplacian[i] = mass * acc[2]
 
     @ti.func
@@ -88,7 +91,7 @@ class ColourField:
         for i in range(n):
             kappa = 0.0
             if self.normal[i].norm() > threshold:
-                acc = ti.Vector([0.0, 0.0, threshold])
+                acc = ti.Vector([0.0, 0.0])
                 self.grid.for_each_neighbour(i, self.fluid.x[i], self._divergence_pair, acc)
                 if acc[1] > 0.0:
                     kappa = -acc[0] / acc[1]
@@ -96,13 +99,12 @@ class ColourField:
 
     @ti.func
     def _divergence_pair(self, i, j, acc: ti.template()):
-        nj = self.normal[j]
-        if nj.norm() > acc[2]:
+        unit_j = self.unit_normal[j]
+        if unit_j.dot(unit_j) > 0.0:
             dx = self.fluid.x[i] - self.fluid.x[j]
             r2 = dx.dot(dx)
             volume = 1.0 / self.fluid.rho[j]  # times the mass, which cancels in the ratio
-            unit_i = self.normal[i].normalized()
-            acc[0] += volume * (nj.normalized() - unit_i).dot(self.kernels.quartic_gradient(dx, r2))
+            acc[0] += volume * (unit_j - self.unit_normal[i]).dot(self.kernels.quartic_gradient(dx, r2))
             acc[1] += volume * self.kernels.quartic(r2)
 
     @ti.func
