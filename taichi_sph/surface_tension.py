@@ -117,7 +117,10 @@ class ColourField:
         norm = n.norm()
         if norm > threshold:
             if ti.static(model == BRACKBILL):
-                a = sigma * self.curvature[i] * n / rho_i
+                # x 2: particles sit only on the fluid side of the colour jump, where c falls
+                # from 1 to about 0.5 at the outermost layer, so they carry half of the surface
+                # delta |n|; measured, the drop's Laplace pressure is 0.45 sigma/R without it
+                a = 2.0 * sigma * self.curvature[i] * n / rho_i
             else:
                 a = -sigma * self.laplacian[i] * n / (norm * rho_i)
         return a

@@ -92,3 +92,19 @@ def test_water_stays_in_domain_and_out_of_walls(ti_cpu, scene):
     # the water reached the bucket floor and is held by it
     floor = sim.scene.solids[0]
     assert np.sum((x[:, 1] < floor.max[1] + 0.05) & (x[:, 0] > floor.min[0]) & (x[:, 0] < floor.max[0])) > 50
+
+
+def test_brackbill_drop_has_the_laplace_pressure(ti_cpu):
+    # 2D Young-Laplace: the pressure inside a round drop is sigma / R (physics.md)
+    sigma = 0.3
+    sim = Simulation.from_scene("drop", surface_tension="brackbill", sigma=sigma, duration=1.0)
+    sim.advance(0.4)  # round by now (test above)
+    inside = []
+    for _ in range(10):
+        sim.advance(0.02)
+        s = sim.state()
+        r = np.linalg.norm(s["x"] - np.median(s["x"], axis=0), axis=1)
+        radius = np.sqrt(len(r) * sim.spacing**2 / np.pi)
+        inside.append(s["p"][r < 0.5 * radius].mean())
+    # measured 0.93 sigma / R (0.88 at water's sigma)
+    assert np.mean(inside) == pytest.approx(sigma / radius, rel=0.2)
