@@ -65,7 +65,7 @@ assert DEFAULTS.keys() == PARAMS.keys()
 QUALITY = {
     "fast": {"time_step_factor": 2.0},  # half the steps; tank and drop errors unchanged
     "balanced": {},  # the scene as written
-    "accurate": {"sound_speed": 2.0},  # hydrostatic error 0.24 -> 0.09, twice the steps
+    "accurate": {"sound_speed": 2.0},  # energy drift 0.8 % -> 0.05 %, twice the steps
 }
 
 

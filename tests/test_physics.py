@@ -23,8 +23,8 @@ def test_tank_at_rest_stays_at_rest_with_hydrostatic_pressure(ti_cpu):
         pressures.append(sim.state()["p"])
     s = sim.state()
     mean_p = np.mean(pressures, axis=0)
-    # measured: 0.21 (time-averaged RMS of p - rho0 g (H - y) over rho0 g H, see README)
-    assert hydrostatic_error(s["x"], mean_p, 1000.0, 9.81, 0.2, 2 * sim.spacing) < 0.3
+    # measured: 0.04 (time-averaged RMS of p - rho0 g (H - y) over rho0 g H, see README)
+    assert hydrostatic_error(s["x"], mean_p, 1000.0, 9.81, 0.2, 2 * sim.spacing) < 0.1
     assert np.abs(s["v"]).max() < 0.15
     assert sim.guard_hits == 0
     assert s["x"][:, 1].max() == pytest.approx(0.2, abs=2 * sim.spacing)
