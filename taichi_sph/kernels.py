@@ -16,7 +16,7 @@ class SmoothingKernels:
     """The kernels for one support radius h (every kernel is zero for r >= h)."""
 
     def __init__(self, h):
-        self.support_radius = self.h = float(h)
+        self.h = float(h)  # the support radius
         self.h2 = self.h * self.h
         self.quartic_coef = 3.0 / (math.pi * h**6)  # eq. 6, right in the paper
         self.spiky_coef = 10.0 / (math.pi * h**5)  # eq. 9: the 2D constant, not the paper's 10/(3 pi h^5)
