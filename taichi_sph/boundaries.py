@@ -103,6 +103,16 @@ class WallGuard:
 
     @ti.func
     def _stop_at_box(self, p0, p1, v, lo, hi):
+        """Stop the move p0 -> p1 where it enters the box [lo, hi]. The slab test runs only
+        where the move's bounding box overlaps the box: no divisions for the many moves far
+        from it (a tenth of a small scene's step)."""
+        x = p1
+        if all(ti.min(p0, p1) <= hi) and all(ti.max(p0, p1) >= lo):
+            x, v = self._slab_test(p0, p1, v, lo, hi)
+        return x, v
+
+    @ti.func
+    def _slab_test(self, p0, p1, v, lo, hi):
         """Slab test of the segment p0 -> p1 against the box [lo, hi]."""
         x = p1
         d = p1 - p0
@@ -116,10 +126,10 @@ class WallGuard:
                 t1 = (hi[k] - p0[k]) / d[k]
                 if t0 > t1:
                     t0, t1 = t1, t0
-                if t0 > t_in:
+                if t0 >= t_in:  # >=: a move that starts on a face and goes in is stopped too
                     t_in, axis = t0, k
                 t_out = ti.min(t_out, t1)
-        if t_in < t_out and t_in <= 1.0 and axis >= 0:
+        if t_in <= t_out and t_in <= 1.0 and axis >= 0:  # <=: one that ends on a face too
             # entered through the face normal to `axis`: stop just outside it
             side = 1.0 if d[axis] < 0 else -1.0
             x = p0 + t_in * d

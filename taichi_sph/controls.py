@@ -99,8 +99,7 @@ class Controller:
     def _run(self, steps):
         start, pouring = self.sim.time, self.sim.is_pouring()
         try:
-            for _ in range(steps):
-                self.sim.step()
+            self.sim.step(steps)
         except SimulationDiverged as err:
             self.paused, self.diverged = True, str(err)
             self.say(f"paused: {err}")

@@ -18,9 +18,13 @@ class Nozzle:
         self.row = np.array(position) + ((np.arange(count) - 0.5 * (count - 1)) * spacing)[:, None] * across
         self.spacing, self.travelled = spacing, 0.0
 
+    def time_to_next_row(self):
+        """Seconds until the next row is due."""
+        return (self.spacing - self.travelled) / self.speed
+
     def rows(self, dt):
         """The rows due after dt more seconds, oldest (furthest along) first."""
         self.travelled += self.speed * dt
-        while self.travelled >= self.spacing:
+        while self.travelled >= self.spacing * (1.0 - 1e-5):  # a batch ends on a row give or take f32 rounding
             self.travelled -= self.spacing
             yield self.row + self.travelled * self.direction

@@ -41,8 +41,10 @@ class NeighbourGrid:
 
     @ti.func
     def place(self, x: ti.template(), n):
-        """The loops of `bin`, callable at the top level of another kernel (one launch less)."""
-        for c in range(self.nx * self.ny):
+        """The loops of `bin`, callable at the top level of another kernel (one launch less);
+        n = 0 leaves the grid as it was, so a step that keeps its lists skips the sort."""
+        cells = ti.select(n > 0, self.nx * self.ny, 0)
+        for c in range(cells):
             self.cell_count[c] = 0
         ti.loop_config(serialize=True)
         for p in range(n):
@@ -51,10 +53,9 @@ class NeighbourGrid:
             self.particle_cell[p] = cell
             self.destination[p] = self.cell_count[cell]
             self.cell_count[cell] += 1
-        self.cell_start[0] = 0
         ti.loop_config(serialize=True)
-        for c in range(self.nx * self.ny):
-            self.cell_start[c + 1] = self.cell_start[c] + self.cell_count[c]
+        for c in range(cells):
+            self.cell_start[c + 1] = self.cell_start[c] + self.cell_count[c]  # cell_start[0] stays 0
         for p in range(n):
             self.destination[p] += self.cell_start[self.particle_cell[p]]
 

@@ -51,10 +51,10 @@ class FluidParticles:
             self.p[start + k] = 0.0
 
     @ti.func
-    def scatter(self, destination: ti.template(), n):
-        """Move the particles written by the last step into cell order."""
+    def scatter(self, destination: ti.template(), n, reorder):
+        """Move the particles written by the last step back, into cell order if `reorder`."""
         for p in range(n):
-            d = destination[p]
+            d = ti.select(reorder, destination[p], p)
             self.x[d] = self.x_next[p]
             self.v[d] = self.v_next[p]
             self.id[d] = self.id_next[p]

@@ -19,12 +19,15 @@ from .kernels import SmoothingKernels
 from .params import DEFAULTS, coerce
 from .particles import BoundaryParticles, FluidParticles
 from .scene import Scene
-from .solver import STATS, WCSPHSolver
+from .solver import DENSITY_RATIO_LIMIT, WCSPHSolver
+from .timestep import LIMITS
 
 # Parameters that change the particle layout: they take effect at the next reset().
 LAYOUT_PARAMS = ("particles", "capacity", "packing", "support_factor", "rest_density")
-# Weakly compressible means a few percent: past this the run has blown up.
-MAX_DENSITY_RATIO = 1.5
+# Neighbour lists reach this fraction of the support radius further (measured, README).
+SKIN_FACTOR = 0.25
+# Steps per launch at most, so that Ctrl-C and the window get their turn.
+BATCH_STEPS = 2000
 
 
 class Simulation:
@@ -64,15 +67,16 @@ class Simulation:
         walls_x, walls_volume = sample_boundaries(scene.domain, scene.walls, scene.solids, self.spacing, self.support_radius)
         band = wall_band(self.spacing, self.support_radius) if scene.walls else 0.0
         w, h = scene.domain
+        skin = SKIN_FACTOR * self.support_radius
         self.kernels = SmoothingKernels(self.support_radius)
         self.fluid = FluidParticles(self.capacity)
         self.boundary = BoundaryParticles(walls_x, walls_volume * self.mass / self.spacing**2)
-        fluid_grid = NeighbourGrid((0.0, 0.0), (w, h), self.support_radius, self.capacity)
+        fluid_grid = NeighbourGrid((0.0, 0.0), (w, h), self.support_radius + skin, self.capacity)
         boundary_grid = NeighbourGrid((-band, -band), (w + 2 * band, h + 2 * band), self.support_radius, self.boundary.count)
         self.boundary.sort_into(boundary_grid)
         self.guard = WallGuard(scene.domain, scene.solids)
         self.solver = WCSPHSolver(self.fluid, self.boundary, fluid_grid, boundary_grid, self.kernels, self.guard,
-                                  self.mass, self.gradient_scale)
+                                  self.mass, self.gradient_scale, skin)
 
     @classmethod
     def from_scene(cls, scene="bucket", arch=None, quality="balanced", **overrides):
@@ -113,9 +117,11 @@ class Simulation:
         self.max_density_ratio = 1.0
         self.max_speed = float(np.max(np.linalg.norm(self._initial[1], axis=1), initial=0.0))
         self.max_acceleration = abs(self.params["gravity"])
+        self.solver.stats.restart(self.max_speed, self.max_acceleration)
         e = self.scene.emitter
         self.nozzle = Nozzle(e.position, e.velocity, e.width, self.spacing) if e is not None else None
         self.pouring = None  # None: the scene's emitter schedule; True or False: the user's choice
+        self._poured_until = 0.0
         self._warned_fixed_step = False
         self._apply_coefficients()
 
@@ -131,6 +137,10 @@ class Simulation:
         c.normal_threshold[None] = p["normal_threshold"] / self.support_radius
         c.gravity[None] = p["gravity"]
         c.artificial_viscosity[None] = p["alpha"] * 0.5 * self.support_radius * p["sound_speed"]  # alpha h c
+        c.sound_speed[None] = p["sound_speed"]
+        c.kinematic_viscosity[None] = p["viscosity"]
+        c.time_step_factor[None] = p["time_step_factor"]
+        c.fixed_time_step[None] = p["time_step"]
 
     def set_param(self, name, value):
         """Change one parameter live (the same names and checks as scene files and --set).
@@ -147,52 +157,60 @@ class Simulation:
 
     # --- time stepping ----------------------------------------------------------------
     def time_step_limits(self):
-        """Dict of limit name -> seconds for the current state."""
+        """Dict of limit name -> seconds for the current state (the device takes the same)."""
         p = self.params
         return timestep.limits(0.5 * self.support_radius, p["sound_speed"], self.max_speed, p["viscosity"],
                                self.max_acceleration, p["rest_density"], p["sigma"], self.model != st.NONE,
                                p["time_step_factor"])
 
-    def _next_time_step(self):
-        dt, self.binding_limit = timestep.choose(self.time_step_limits())
-        fixed = self.params["time_step"]
-        if fixed > 0:
-            if fixed > dt and not self._warned_fixed_step:
-                print(f"warning: time_step {fixed:g} s exceeds the {self.binding_limit} limit {dt:.3g} s", file=sys.stderr)
-                self._warned_fixed_step = True
-            dt, self.binding_limit = fixed, "fixed"
-        return dt
-
-    def step(self, dt=None):
-        """Take one time step (of dt seconds, or the adaptive one); returns dt."""
-        dt = self._next_time_step() if dt is None else dt
-        self._emit(dt)
-        self.solver.step(dt, self.model, self.params["gravity"] != 0.0)
-        self.time += dt
-        self.steps += 1
-        self.dt = dt
-        self._check_stats()
-        return dt
+    def step(self, count=1):
+        """Take `count` adaptive time steps; returns the simulated seconds they covered."""
+        return self._march(math.inf, count)
 
     def advance(self, seconds):
-        """Advance simulated time by `seconds`, taking as many steps as needed."""
-        target = self.time + seconds
-        while target - self.time > 1e-9 * max(1.0, target):
-            dt = self._next_time_step()
-            remaining = target - self.time
-            # stretch or split the last steps so that none is a sliver
-            if remaining < 1.5 * dt:
-                dt = remaining if remaining <= dt else 0.5 * remaining
-            self.step(dt)
+        """Advance simulated time by `seconds`, the last steps stretched or split to land on it."""
+        return self._march(seconds, math.inf)
 
-    def _check_stats(self):
-        stats = dict(zip(STATS, self.solver.stats.to_numpy().tolist()))
+    def _march(self, seconds, steps):
+        """Batches of steps until `seconds` or `steps` run out; the nozzle pours in between,
+        so a batch ends where its next row is due."""
+        start, target, left = self.time, self.time + seconds, steps
+        while left > 0 and target - self.time > 1e-9 * max(1.0, abs(self.time)):
+            stop = target
+            if self.is_pouring():
+                stop = min(stop, self.time + self.nozzle.time_to_next_row())
+            taken = self._batch(int(min(left, BATCH_STEPS)), stop - self.time)
+            left -= taken
+            self._emit()
+            if taken == 0:  # the rest is below a sliver of a step
+                break
+        return self.time - start
+
+    def _batch(self, max_steps, seconds):
+        """One batch on the device; returns the steps it took. Raises SimulationDiverged."""
+        started = self.time
+        self.solver.run(self.fluid.count, self.boundary.count, max_steps, min(seconds, 1e30), self.model,
+                        self.params["gravity"] != 0.0)
+        clock = self.solver.clock.read()
+        taken = int(clock["steps"])
+        if taken:
+            self.time, self.steps = started + clock["elapsed"], self.steps + taken
+            self.dt, self.binding_limit = clock["dt"], LIMITS[int(clock["binding"])]
+            self._check(clock)
+        return taken
+
+    def _check(self, clock):
+        stats = self.solver.stats.read()
         self.max_speed, self.max_acceleration = stats["max_speed"], stats["max_acceleration"]
         self.max_density_ratio = stats["max_density_ratio"]
+        fixed = self.params["time_step"]
+        if fixed > clock["limit"] and fixed > 0 and not self._warned_fixed_step:
+            print(f"warning: time_step {fixed:g} s exceeds the time-step limit {clock['limit']:.3g} s", file=sys.stderr)
+            self._warned_fixed_step = True
         if stats["non_finite"] > 0 or not math.isfinite(self.max_speed):
             self._diverged("velocity", "a velocity became NaN or infinite",
                            "lower time_step_factor or raise sound_speed")
-        if self.max_density_ratio > MAX_DENSITY_RATIO:
+        if self.max_density_ratio > DENSITY_RATIO_LIMIT or stats["overflow"] > 0:
             self._diverged("density", f"a particle is compressed to {self.max_density_ratio:.2f} times the rest density",
                            "raise sound_speed or lower time_step_factor")
         if self.max_speed > self.params["sound_speed"]:
@@ -208,7 +226,10 @@ class Simulation:
         """Add fluid particles at positions x (k, 2) with velocities v; returns how many fitted."""
         x = np.asarray(x, np.float64).reshape(-1, 2)
         v = np.zeros_like(x) if v is None else np.broadcast_to(np.asarray(v, np.float64), x.shape)
-        return self.fluid.append(x, v, self.params["rest_density"])
+        added = self.fluid.append(x, v, self.params["rest_density"])
+        if added:
+            self.solver.stats.invalidate_lists()
+        return added
 
     def is_pouring(self):
         """Whether the nozzle pours now: the user's choice, else the scene's schedule."""
@@ -219,13 +240,16 @@ class Simulation:
         e = self.scene.emitter
         return e is not None and e.start <= self.time < e.stop
 
-    def _emit(self, dt):
+    def _emit(self):
+        """The rows the nozzle owes since it last poured."""
         if not self.is_pouring():
+            self._poured_until = self.time
             return
-        for row in self.nozzle.rows(dt):
+        for row in self.nozzle.rows(self.time - self._poured_until):
             if self.add_particles(row, self.nozzle.velocity) < len(row):
                 self.pouring = False  # capacity is full
-                return
+                break
+        self._poured_until = self.time
 
     @property
     def particle_count(self):

@@ -1,20 +1,30 @@
-"""The weakly compressible SPH passes of one time step.
+"""The weakly compressible SPH passes of one time step, and batches of steps.
 
-A step is one kernel launch: bin and reorder the fluid (grid.py), the density pass
-(eqs. 5 and 8, summed with eq. 9's spiky kernel), the wall-pressure pass, the
-colour-field passes when Brackbill is on, and one force pass that also integrates
-(symplectic Euler). Choices that a run fixes (surface-tension model, gravity on or off,
-walls present) are compile-time switches, so what a run does not use is not compiled;
-values a user may change live (sigma, viscosity, sound speed, gravity) sit in 0-D fields
-and change without a recompile.
+A step bins and reorders the fluid when its neighbour lists have gone stale (grid.py,
+neighbours.py), then runs the density pass (eqs. 5 and 8, summed with eq. 9's spiky
+kernel), the wall-pressure pass, the colour-field passes when Brackbill is on, and one
+force pass that also integrates (symplectic Euler). The time step is chosen on the
+device (timestep.Clock), so a batch of steps needs no Python in between: small scenes run
+a whole batch in one serial launch (a parallel loop costs more to start than 600
+particles cost to update), large ones launch one step at a time with every loop parallel.
+Choices that a run fixes (surface-tension model, gravity on or off, walls present) are
+compile-time switches, so what a run does not use is not compiled; values a user may
+change live (sigma, viscosity, sound speed, gravity) sit in 0-D fields.
 """
 
 import taichi as ti
 
 from . import surface_tension as st
+from .neighbours import NeighbourList
 from .surface_tension import ColourField
+from .timestep import STEPS, Clock
 
-STATS = ("max_speed", "max_acceleration", "max_density_ratio", "non_finite")
+STATS = ("max_speed", "max_acceleration", "max_density_ratio", "non_finite", "outgrown", "overflow")
+# Weakly compressible means a few percent: past this the run has blown up.
+DENSITY_RATIO_LIMIT = 1.5
+# Below this many particles a batch of steps runs serially in one launch (measured, README).
+SERIAL_CAPACITY = 4000
+NEIGHBOURS_PER_PARTICLE = 64
 
 
 @ti.data_oriented
@@ -22,42 +32,125 @@ class Coefficients:
     """Run-time constants of the passes, in SI units."""
 
     def __init__(self):
-        names = ("rest_density", "stiffness", "dynamic_viscosity", "cohesion", "sigma",
-                 "normal_threshold", "gravity", "artificial_viscosity")
+        names = ("rest_density", "stiffness", "dynamic_viscosity", "cohesion", "sigma", "normal_threshold", "gravity",
+                 "artificial_viscosity", "sound_speed", "kinematic_viscosity", "time_step_factor", "fixed_time_step")
         for name in names:
             setattr(self, name, ti.field(ti.f32, shape=()))
+
+
+@ti.data_oriented
+class StepStats:
+    """What the last step saw, one 0-D field each (named as in STATS): a parallel loop
+    reduces into a 0-D field through per-thread copies, while every update of a vector
+    field's component is a contended atomic (measured: half the step at 100k particles)."""
+
+    def __init__(self):
+        self.fields = tuple(ti.field(ti.f32, shape=()) for _ in STATS)
+        for name, field in zip(STATS, self.fields):
+            setattr(self, name, field)
+
+    @ti.func
+    def clear(self):
+        for field in ti.static(self.fields):
+            field[None] = 0.0
+
+    @ti.kernel
+    def restart(self, max_speed: ti.f32, max_acceleration: ti.f32):
+        """As a first step needs them (its dt comes from them), with the lists stale."""
+        self.clear()
+        self.max_speed[None], self.max_acceleration[None] = max_speed, max_acceleration
+        self.max_density_ratio[None], self.outgrown[None] = 1.0, 1.0
+
+    @ti.kernel
+    def invalidate_lists(self):
+        """Particles were added: the next step rebuilds the neighbour lists."""
+        self.outgrown[None] = 1.0
+
+    @ti.kernel
+    def _read(self) -> ti.types.vector(len(STATS), ti.f32):
+        return ti.Vector([field[None] for field in ti.static(self.fields)])
+
+    def read(self):
+        """The statistics as a dict (one launch)."""
+        return dict(zip(STATS, self._read().to_list()))
 
 
 @ti.data_oriented
 class WCSPHSolver:
     """Density, pressure, forces and integration over fluid and boundary particles."""
 
-    def __init__(self, fluid, boundary, fluid_grid, boundary_grid, kernels, guard, mass, gradient_scale):
+    def __init__(self, fluid, boundary, fluid_grid, boundary_grid, kernels, guard, mass, gradient_scale, skin):
         self.fluid, self.boundary, self.guard = fluid, boundary, guard
         self.mass, self.gradient_scale = float(mass), float(gradient_scale)  # fixed by the layout
         self.fluid_grid, self.boundary_grid, self.kernels = fluid_grid, boundary_grid, kernels
         self.has_boundary = boundary.count > 0
+        self.serial = fluid.capacity <= SERIAL_CAPACITY
         self.c = Coefficients()
-        self.colour = ColourField(fluid, fluid_grid, kernels)
-        self.stats = ti.Vector.field(len(STATS), ti.f32, shape=())
+        self.clock = Clock(0.5 * kernels.h)
+        self.neighbours = NeighbourList(fluid.x, fluid_grid, fluid.capacity, kernels.h + skin, skin,
+                                        NEIGHBOURS_PER_PARTICLE)
+        self.colour = ColourField(fluid, self.neighbours, kernels)
+        self.stats = StepStats()
 
-    def step(self, dt, model, gravity_on):
-        """One time step of dt seconds with surface-tension model id `model`."""
-        self._step(self.fluid.count, self.boundary.count, dt, model, gravity_on)
+    def run(self, n, nb, max_steps, seconds, model, gravity_on):
+        """Up to max_steps steps, ending after `seconds` (or early if the run diverges)."""
+        if self.serial:
+            self._run_serial(n, nb, max_steps, seconds, model, gravity_on)
+            return
+        self._begin(max_steps, seconds)
+        taken = 0
+        while True:  # until a launch takes no step: the batch is over
+            self._step(n, nb, model, gravity_on)
+            steps = int(self.clock.state[STEPS])
+            if steps == taken:
+                return
+            taken = steps
 
     @ti.kernel
-    def _step(self, n: ti.i32, nb: ti.i32, dt: ti.f32, model: ti.template(), gravity_on: ti.template()):
-        """The whole step in one launch (launches dominate small scenes): every top-level
-        loop in the passes below runs in parallel, one after the other."""
-        self.fluid_grid.place(self.fluid.x_next, n)  # bin the moved particles by cell
-        self.fluid.scatter(self.fluid_grid.destination, n)  # reorder the arrays by cell
-        self.stats[None] = ti.Vector([0.0, 0.0, 0.0, 0.0])
-        self.density_pass(n)
+    def _begin(self, max_steps: ti.i32, seconds: ti.f32):
+        self.clock.begin(max_steps, seconds)
+
+    @ti.kernel
+    def _run_serial(self, n: ti.i32, nb: ti.i32, max_steps: ti.i32, seconds: ti.f32, model: ti.template(),
+                    gravity_on: ti.template()):
+        """A batch in one launch: the steps' loops nest in this loop, so they run serially."""
+        self.clock.begin(max_steps, seconds)
+        ti.loop_config(serialize=True)
+        for _ in range(max_steps):
+            self._advance(n, nb, model, gravity_on)
+
+    @ti.kernel
+    def _step(self, n: ti.i32, nb: ti.i32, model: ti.template(), gravity_on: ti.template()):
+        """One step of a batch, every loop of it parallel."""
+        self._advance(n, nb, model, gravity_on)
+
+    @ti.func
+    def _advance(self, n, nb, model: ti.template(), gravity_on: ti.template()):
+        """One step, or nothing once the batch is over: each loop runs over 0 items then."""
+        stats = self.stats
+        dt = self.clock.next_step(self.c, stats.max_speed[None], stats.max_acceleration[None], model != st.NONE)
+        live = ti.select(dt > 0.0, n, 0)
+        rebuild = ti.select(stats.outgrown[None] > 0.0, live, 0)
+        if dt > 0.0:
+            stats.clear()
+        self.fluid_grid.place(self.fluid.x_next, rebuild)  # bin the moved particles by cell
+        self.fluid.scatter(self.fluid_grid.destination, live, rebuild > 0)  # in cell order if binned
+        self.neighbours.build(rebuild, stats.overflow)
+        self.density_pass(live)
         if ti.static(self.has_boundary):
-            self.boundary_pressure(nb)
+            self.boundary_pressure(ti.select(dt > 0.0, nb, 0))
         if ti.static(model in st.COLOUR_FIELD_MODELS):
-            self.colour.compute(self.mass, self.c.normal_threshold[None], n, model)
-        self.force_pass(n, dt, model, gravity_on)
+            self.colour.compute(self.mass, self.c.normal_threshold[None], live, model)
+        self.force_pass(live, dt, model, gravity_on)
+        if dt > 0.0:
+            self.clock.finish_step(dt, self._diverged())
+
+    @ti.func
+    def _diverged(self):
+        """1 where this step's statistics show a blown-up run (Simulation says which way)."""
+        s = self.stats
+        return (s.non_finite[None] > 0.0 or not s.max_speed[None] <= self.c.sound_speed[None]
+                or s.max_density_ratio[None] > DENSITY_RATIO_LIMIT or s.overflow[None] > 0.0)
 
     # --- density and pressure -------------------------------------------------------
     @ti.func
@@ -70,7 +163,7 @@ class WCSPHSolver:
         for i in range(n):
             xi = self.fluid.x[i]
             rho = 0.0
-            self.fluid_grid.for_each_neighbour(i, xi, self._fluid_density, rho)
+            self.neighbours.for_each(i, self._fluid_density, rho)
             if ti.static(self.has_boundary):
                 self.boundary_grid.for_each_neighbour(i, xi, self._boundary_density, rho)
             self.fluid.rho[i] = rho
@@ -78,13 +171,13 @@ class WCSPHSolver:
             # Tait, eq. 8, B = rho0 c^2 / 7. Clamped at 0: free-surface particles lack
             # neighbours, and negative pressure there would clump them (tensile instability).
             self.fluid.p[i] = ti.max(self.c.stiffness[None] * (ratio**7 - 1.0), 0.0)
-            ti.atomic_max(self.stats[None][2], ratio)
+            ti.atomic_max(self.stats.max_density_ratio[None], ratio)
 
     @ti.func
     def _fluid_density(self, i, j, rho: ti.template()):
         dx = self.fluid.x[i] - self.fluid.x[j]
         r2 = dx.dot(dx)
-        if r2 < self.kernels.h2:  # two thirds of the 3 x 3 cells' particles are out of reach
+        if r2 < self.kernels.h2:  # the list reaches a skin further
             rho += self.mass * self.kernels.spiky(ti.sqrt(r2))
 
     @ti.func
@@ -122,7 +215,7 @@ class WCSPHSolver:
         for i in range(n):
             xi, vi = self.fluid.x[i], self.fluid.v[i]
             a = ti.Vector([0.0, 0.0])
-            self.fluid_grid.for_each_neighbour(i, xi, ti.static(self._fluid_force(model)), a)
+            self.neighbours.for_each(i, ti.static(self._fluid_force(model)), a)
             if ti.static(self.has_boundary):
                 self.boundary_grid.for_each_neighbour(i, xi, self._boundary_force, a)
             if ti.static(model in st.COLOUR_FIELD_MODELS):
@@ -135,10 +228,11 @@ class WCSPHSolver:
             self.fluid.v_next[i] = v_new
             self.fluid.id_next[i] = self.fluid.id[i]
             speed = v_new.norm()
-            ti.atomic_max(self.stats[None][0], speed)
-            ti.atomic_max(self.stats[None][1], a.norm())
+            ti.atomic_max(self.stats.max_speed[None], speed)
+            ti.atomic_max(self.stats.max_acceleration[None], a.norm())
+            ti.atomic_max(self.stats.outgrown[None], ti.cast(self.neighbours.outgrown(i, x_new), ti.f32))
             if not (speed < 1e30):  # NaN compares false
-                self.stats[None][3] += 1.0
+                self.stats.non_finite[None] += 1.0
 
     def _fluid_force(self, model):
         """The fluid-fluid pair task, specialised for one surface-tension model."""

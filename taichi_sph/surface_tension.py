@@ -51,8 +51,8 @@ class ColourField:
     """Brackbill's colour field c (c_j = 1 on every fluid particle, eq. 3 with eq. 6's kernel):
     its gradient n = grad c, its Laplacian, and the curvature kappa = -div(n / |n|)."""
 
-    def __init__(self, fluid, grid, kernels):
-        self.fluid, self.grid, self.kernels = fluid, grid, kernels
+    def __init__(self, fluid, neighbours, kernels):
+        self.fluid, self.neighbours, self.kernels = fluid, neighbours, kernels
         size = max(1, fluid.capacity)
         self.normal = ti.Vector.field(2, ti.f32, shape=size)
         self.unit_normal = ti.Vector.field(2, ti.f32, shape=size)  # n / |n| past the threshold, else 0
@@ -70,7 +70,7 @@ class ColourField:
     def _normals(self, mass, threshold, n):
         for i in range(n):
             acc = ti.Vector([0.0, 0.0, 0.0])
-            self.grid.for_each_neighbour(i, self.fluid.x[i], self._gradient_pair, acc)
+            self.neighbours.for_each(i, self._gradient_pair, acc)
             normal = mass * ti.Vector([acc[0], acc[1]])
             self.normal[i] = normal
             self.unit_normal[i] = normal.normalized() if normal.norm() > threshold else ti.Vector([0.0, 0.0])
@@ -92,7 +92,7 @@ class ColourField:
             kappa = 0.0
             if self.normal[i].norm() > threshold:
                 acc = ti.Vector([0.0, 0.0])
-                self.grid.for_each_neighbour(i, self.fluid.x[i], self._divergence_pair, acc)
+                self.neighbours.for_each(i, self._divergence_pair, acc)
                 if acc[1] > 0.0:
                     kappa = -acc[0] / acc[1]
             self.curvature[i] = kappa
