@@ -23,7 +23,7 @@ STATS = ("max_speed", "max_acceleration", "max_density_ratio", "non_finite", "ou
 # Weakly compressible means a few percent: past this the run has blown up.
 DENSITY_RATIO_LIMIT = 1.5
 # Below this many particles a batch of steps runs serially in one launch (measured, README).
-SERIAL_CAPACITY = 4000
+SERIAL_CAPACITY = 8000
 NEIGHBOURS_PER_PARTICLE = 64
 
 
