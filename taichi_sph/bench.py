@@ -1,6 +1,7 @@
 """`python main.py bench [--quick]`: what each setting costs and what it gets right.
 
-Cost rows time the bucket scene (Becker) at particle counts from the paper's 625 up;
+Cost rows time the bucket scene (Becker) at particle counts from the paper's 625 up, and
+one row runs it at 625 from the start through the splash (the real-time factor);
 accuracy rows run small scenes whose right answer is known: a closed tank at rest
 (density error, hydrostatic pressure error, energy drift) and the square drop (roundness
 and the time it takes to settle), across time-step factor, sound-speed factor and
@@ -37,12 +38,22 @@ def cost_row(particles, steps=200):
     startup = time.perf_counter() - started
     sim.advance(0.01)  # past the first, cheap steps while the block falls
     t0, k0, s0 = time.perf_counter(), sim.steps, sim.time
-    for _ in range(steps):
-        sim.step()
+    sim.step(steps)
     wall = time.perf_counter() - t0
     return {"case": "bucket cost", "particles": sim.particle_count, "model": "becker", "dt_factor": 1.0, "c_factor": 1.0,
             "steps": sim.steps - k0, "wall_per_sim_s": wall / (sim.time - s0),
             "particle_steps_per_s": sim.particle_count * steps / wall, "startup_s": startup}
+
+
+def real_time_row(seconds):
+    """The paper's Figure 4 at its 625 particles, Becker on, from the start: the fall, the
+    splash and the settling, as a user runs it."""
+    sim = Simulation.from_scene("bucket", particles=625, surface_tension="becker")
+    sim.step()  # compiled before the clock starts
+    t0, k0, s0 = time.perf_counter(), sim.steps, sim.time
+    sim.advance(seconds)
+    wall = time.perf_counter() - t0
+    return {**_run_columns("bucket run", sim, wall, sim.steps - k0, sim.time - s0, 1.0, 1.0)}
 
 
 def timed_advance(sim, seconds, sample, samples=10):
@@ -109,6 +120,7 @@ def cold_start_seconds():
 def matrix(quick):
     sizes = (625, 2500, 10000) if quick else (625, 2500, 10000, 40000, 100000)
     yield from (cost_row(n) for n in sizes)
+    yield real_time_row(1.0 if quick else 4.0)
     factors = ((1.0, 1.0), (2.0, 1.0), (1.0, 0.5)) if quick else ((1.0, 1.0), (1.5, 1.0), (2.0, 1.0), (1.0, 0.5), (1.0, 2.0))
     yield from (tank_row(dt, c) for dt, c in factors)
     yield from (drop_row(model) for model in ("none", "becker", "brackbill"))

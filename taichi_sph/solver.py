@@ -176,15 +176,13 @@ class WCSPHSolver:
     @ti.func
     def _fluid_density(self, i, j, rho: ti.template()):
         dx = self.fluid.x[i] - self.fluid.x[j]
-        r2 = dx.dot(dx)
-        if r2 < self.kernels.h2:  # the list reaches a skin further
-            rho += self.mass * self.kernels.spiky(ti.sqrt(r2))
+        rho += self.mass * self.kernels.spiky(ti.sqrt(dx.dot(dx)))  # 0 for the skin's entries
 
     @ti.func
     def _boundary_density(self, i, j, rho: ti.template()):
         dx = self.fluid.x[i] - self.boundary.x[j]
         r2 = dx.dot(dx)
-        if r2 < self.kernels.h2:
+        if r2 < self.kernels.h2:  # a 3 x 3 cell scan: most are out of reach, predictably
             rho += self.boundary.mass[j] * self.kernels.spiky(ti.sqrt(r2))
 
     # --- wall pressure ------------------------------------------------------------------
@@ -240,23 +238,23 @@ class WCSPHSolver:
 
         @ti.func
         def pair(i, j, a: ti.template()):
+            # every kernel is 0 past the support (the skin's entries), with no branch
             dx = fluid.x[i] - fluid.x[j]
             r2 = dx.dot(dx)
-            if r2 < kernels.h2:
-                r = ti.sqrt(r2)
-                rho_i, rho_j = fluid.rho[i], fluid.rho[j]
-                # pressure: Monaghan's symmetric form of eq. 9's gradient (conserves momentum),
-                # plus Monaghan's artificial viscosity on approaching pairs (B&T 2007, eq. 10)
-                pressure = fluid.p[i] / rho_i**2 + fluid.p[j] / rho_j**2
-                pressure += self._artificial_viscosity(dx, r2, fluid.v[i] - fluid.v[j], rho_i + rho_j)
-                # the lattice gradient correction applies to the whole gradient term, Pi included
-                a -= self.gradient_scale * self.mass * pressure * kernels.spiky_gradient(dx, r)
-                # viscosity, eq. 10 as Mueller 2003: mu / rho_i sum m_j (v_j - v_i) / rho_j lap W
-                a += (c.dynamic_viscosity[None] * self.mass / (rho_i * rho_j) * kernels.viscosity_laplacian(r)
-                      * (fluid.v[j] - fluid.v[i]))
-                if ti.static(model in (st.BECKER, st.BECKER_PAPER)):
-                    # cohesion, eq. 12: a_i = -k sum_j (x_i - x_j) W (equal masses)
-                    a -= c.cohesion[None] * st.cohesion_kernel(kernels, model, r2, r) * dx
+            r = ti.sqrt(r2)
+            rho_i, rho_j = fluid.rho[i], fluid.rho[j]
+            # pressure: Monaghan's symmetric form of eq. 9's gradient (conserves momentum),
+            # plus Monaghan's artificial viscosity on approaching pairs (B&T 2007, eq. 10)
+            pressure = fluid.p[i] / rho_i**2 + fluid.p[j] / rho_j**2
+            pressure += self._artificial_viscosity(dx, r2, fluid.v[i] - fluid.v[j], rho_i + rho_j)
+            # the lattice gradient correction applies to the whole gradient term, Pi included
+            along = -self.gradient_scale * self.mass * pressure * kernels.spiky_gradient_factor(r)
+            if ti.static(model in (st.BECKER, st.BECKER_PAPER)):
+                # cohesion, eq. 12: a_i = -k sum_j (x_i - x_j) W (equal masses)
+                along -= c.cohesion[None] * st.cohesion_kernel(kernels, model, r2, r)
+            # viscosity, eq. 10 as Mueller 2003: mu / rho_i sum m_j (v_j - v_i) / rho_j lap W
+            drag = c.dynamic_viscosity[None] * self.mass / (rho_i * rho_j) * kernels.viscosity_laplacian(r)
+            a += along * dx + drag * (fluid.v[j] - fluid.v[i])
 
         return pair
 
@@ -264,13 +262,10 @@ class WCSPHSolver:
     def _artificial_viscosity(self, dx, r2, dv, rho_sum):
         """Pi_ij = -nu (v_ij . x_ij) / (r^2 + 0.01 h^2), nu = 2 alpha h c / (rho_i + rho_j),
         for approaching pairs only: it damps the acoustic noise of the stiff Tait EOS."""
-        approach = dv.dot(dx)
-        pi = 0.0
-        if approach < 0.0:
-            h = 0.5 * self.kernels.h
-            nu = 2.0 * self.c.artificial_viscosity[None] / rho_sum
-            pi = -nu * approach / (r2 + 0.01 * h * h)
-        return pi
+        approach = ti.min(dv.dot(dx), 0.0)  # receding pairs: 0, with no branch
+        h = 0.5 * self.kernels.h
+        nu = 2.0 * self.c.artificial_viscosity[None] / rho_sum
+        return -nu * approach / (r2 + 0.01 * h * h)
 
     @ti.func
     def _boundary_force(self, i, j, a: ti.template()):
