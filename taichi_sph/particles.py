@@ -83,6 +83,9 @@ class BoundaryParticles:
         self.mass = ti.field(ti.f32, shape=size)
         self.p = ti.field(ti.f32, shape=size)
         self.rho = ti.field(ti.f32, shape=size)
+        self.wet = ti.field(ti.i32, shape=size)  # 1: fluid within a neighbour list's reach
+        self.wet_index = ti.field(ti.i32, shape=size)  # the wet ones, first wet_count entries
+        self.wet_count = ti.field(ti.i32, shape=())
         self.positions = np.asarray(positions, np.float32)
         self.masses = np.asarray(masses, np.float32)
 

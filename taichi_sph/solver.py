@@ -136,9 +136,11 @@ class WCSPHSolver:
         self.fluid_grid.place(self.fluid.x_next, rebuild)  # bin the moved particles by cell
         self.fluid.scatter(self.fluid_grid.destination, live, rebuild > 0)  # in cell order if binned
         self.neighbours.build(rebuild, stats.overflow)
+        if ti.static(self.has_boundary):
+            self.find_wet_walls(ti.select(rebuild > 0, nb, 0))
         self.density_pass(live)
         if ti.static(self.has_boundary):
-            self.boundary_pressure(ti.select(dt > 0.0, nb, 0))
+            self.boundary_pressure(ti.select(dt > 0.0, self.boundary.wet_count[None], 0))
         if ti.static(model in st.COLOUR_FIELD_MODELS):
             self.colour.compute(self.mass, self.c.normal_threshold[None], live, model)
         self.force_pass(live, dt, model, gravity_on)
@@ -187,11 +189,38 @@ class WCSPHSolver:
 
     # --- wall pressure ------------------------------------------------------------------
     @ti.func
-    def boundary_pressure(self, nb):
+    def find_wet_walls(self, nb):
+        """List the wall particles with fluid within a neighbour list's reach: until the next
+        rebuild no others can come within the support of any fluid. The rest keep p = 0 and
+        the rest density. (Most of a scene's wall particles are dry: the bucket's 966 at 625
+        particles took a fifth of a step.)"""
+        for b in range(nb):
+            found = 0
+            self.fluid_grid.for_each_neighbour(b, self.boundary.x[b], self._fluid_in_reach, found)
+            self.boundary.wet[b] = found
+            if not found:
+                self.boundary.p[b], self.boundary.rho[b] = 0.0, self.c.rest_density[None]
+        if nb > 0:
+            self.boundary.wet_count[None] = 0
+        ti.loop_config(serialize=True)  # in wall order, so runs are reproducible
+        for b in range(nb):
+            if self.boundary.wet[b]:
+                self.boundary.wet_index[self.boundary.wet_count[None]] = b
+                self.boundary.wet_count[None] += 1
+
+    @ti.func
+    def _fluid_in_reach(self, b, f, found: ti.template()):
+        dx = self.boundary.x[b] - self.fluid.x[f]
+        if dx.dot(dx) < self.neighbours.reach2:
+            found = 1
+
+    @ti.func
+    def boundary_pressure(self, wet_count):
         """Adami et al. 2012, eq. 27: wall pressure extrapolated from the fluid, with the
         hydrostatic correction, p_b = sum_f (p_f + rho_f g (y_f - y_b)) W_bf / sum_f W_bf;
-        the wall density follows from inverting eq. 8."""
-        for b in range(nb):
+        the wall density follows from inverting eq. 8. Wet wall particles only."""
+        for w in range(wet_count):
+            b = self.boundary.wet_index[w]
             acc = ti.Vector([0.0, 0.0])
             self.fluid_grid.for_each_neighbour(b, self.boundary.x[b], self._extrapolate_pressure, acc)
             p = 0.0
