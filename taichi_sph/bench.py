@@ -30,8 +30,10 @@ COLUMNS = ("case", "particles", "model", "dt_factor", "c_factor", "steps", "wall
            "settle_s")
 
 
-def cost_row(particles, steps=200):
-    """Bucket with Becker: start-up (warm kernel cache) and the cost of `steps` steps."""
+def cost_row(particles):
+    """Bucket with Becker: start-up (warm kernel cache) and the cost of the steps of about a
+    million particle-steps (at least 200), during the fall."""
+    steps = max(200, min(2000, 1_000_000 // particles))
     started = time.perf_counter()
     sim = Simulation.from_scene("bucket", particles=particles, surface_tension="becker")
     sim.step()
