@@ -178,7 +178,10 @@ class Simulation:
         while left > 0 and target - self.time > 1e-9 * max(1.0, abs(self.time)):
             stop = target
             if self.is_pouring():
-                stop = min(stop, self.time + self.nozzle.time_to_next_row())
+                due = self.nozzle.time_to_next_row()
+                if due < 0.01 * self.dt:  # a sliver of a step away: poured with the row after it
+                    due += self.nozzle.spacing / self.nozzle.speed
+                stop = min(stop, self.time + due)
             taken = self._batch(int(min(left, BATCH_STEPS)), stop - self.time)
             left -= taken
             self._emit()
