@@ -21,6 +21,7 @@ def epilog():
     """The other commands, the methods (from the registry) and every --set parameter."""
     lines = ["other commands:", "  python main.py bench [--quick]   the speed-accuracy matrix",
              "  python main.py paper             the paper's Figures 2-4 beside ours",
+             "  python main.py validate [--quick] each surface tension against Laplace and Rayleigh",
              "  python main.py soak              a scripted user plays with the keys for 60 s", ""]
     for methods in registry.CHOOSERS:
         lines.append(f"{methods.parameter} (default {methods.default}):")
@@ -105,6 +106,8 @@ def run(argv):
         return paper(argv[1:])
     if argv[:1] == ["soak"]:
         return soak(argv[1:])
+    if argv[:1] == ["validate"]:
+        return validate(argv[1:])
     args = build_parser().parse_args(argv)
     from .config.scene import Scene
     from .io import export
@@ -142,6 +145,24 @@ def paper(argv):
     from .tools import paper as paper_module
 
     paper_module.run(args.out_dir)
+    return 0
+
+
+def validate(argv):
+    """python main.py validate [--quick] [--model M] [--solver S] [--out-dir DIR] (tools/validate.py)."""
+    from .tools import validate as validate_module
+
+    parser = _Parser(prog="python main.py validate", description=validate_module.__doc__.split("\n\n")[0])
+    parser.add_argument("--quick", action="store_true", help=f"only the paper's resolution ({validate_module.RESOLUTIONS[0]})")
+    parser.add_argument("--model", choices=[*validate_module.MODELS, "all"], default="all", help="default all")
+    parser.add_argument("--solver", choices=registry.PRESSURE_SOLVERS.names(),
+                        help=f"pressure solver (default {registry.PRESSURE_SOLVERS.default})")
+    parser.add_argument("--out-dir", default="validate", metavar="DIR",
+                        help="where validate.csv, .md and .png go (default validate/)")
+    parser.add_argument("--arch", choices=CHOICES, default="auto")
+    args = parser.parse_args(argv)
+    models = validate_module.MODELS if args.model == "all" else (args.model,)
+    validate_module.run(args.quick, args.out_dir, args.solver, models, args.arch)
     return 0
 
 

@@ -2,7 +2,8 @@
 
 A scene file has a top-level `name` and `description` and these tables (SI units):
   [domain]   size = [w, h] (the box [0, w] x [0, h]); walls = true|false
-  [[fluid]]  min, max (a rectangle of water at the start), velocity (optional)
+  [[fluid]]  min, max (a rectangle of water at the start), or centre, radii (an ellipse with
+             semi-axes radii = [a, b]: a disc when a = b); velocity (optional)
   [[solid]]  min, max (a rectangle of wall inside the domain: a bucket's floor or side)
   [emitter]  position, velocity, width, start, stop (optional: a stream pouring in)
   [params]   any name of the parameter table (params.table())
@@ -25,12 +26,12 @@ SCENE_DIR = Path(__file__).resolve().parent.parent / "scenes"
 
 TABLE_KEYS = {
     "domain": {"size": "pair", "walls": bool},
-    "fluid": {"min": "pair", "max": "pair", "velocity": "pair"},
+    "fluid": {"min": "pair", "max": "pair", "centre": "pair", "radii": "pair", "velocity": "pair"},
     "solid": {"min": "pair", "max": "pair"},
     "emitter": {"position": "pair", "velocity": "pair", "width": float, "start": float, "stop": float},
     "render": {"size": "pair", "window_particles": int},
 }
-REQUIRED = {"domain": ("size",), "fluid": ("min", "max"), "solid": ("min", "max"),
+REQUIRED = {"domain": ("size",), "fluid": (), "solid": ("min", "max"),
             "emitter": ("position", "velocity", "width"), "render": ()}
 TOP_KEYS = {"name", "description", "params", *TABLE_KEYS}
 
@@ -46,6 +47,65 @@ class Box:
 
     def overlaps(self, other):
         return all(self.min[k] < other.max[k] and other.min[k] < self.max[k] for k in (0, 1))
+
+    def contains(self, x):
+        """Mask of the points x (n, 2) inside (a lattice filling the box lies wholly inside)."""
+        return ((x >= self.min) & (x <= self.max)).all(axis=1)
+
+    def lattice_box(self, steps):
+        """The box a start lattice fills: the block itself (the lattice stretches to fit it)."""
+        return self.min, self.max
+
+
+@dataclass(frozen=True)
+class Ellipse:
+    """Water inside the ellipse about `centre` with semi-axes `radii` (a disc when equal)."""
+
+    centre: tuple
+    radii: tuple
+
+    @property
+    def area(self):
+        return math.pi * self.radii[0] * self.radii[1]
+
+    @property
+    def min(self):  # of the bounding box, which the lattice fills before the ellipse cuts it
+        return tuple(c - r for c, r in zip(self.centre, self.radii))
+
+    @property
+    def max(self):
+        return tuple(c + r for c, r in zip(self.centre, self.radii))
+
+    def overlaps(self, box):
+        """Whether the ellipse meets the rectangle `box` (its nearest point to the centre,
+        scaled by the semi-axes, lies within the unit circle)."""
+        near = [min(max(self.centre[k], box.min[k]), box.max[k]) for k in (0, 1)]
+        return sum(((near[k] - self.centre[k]) / self.radii[k]) ** 2 for k in (0, 1)) < 1.0
+
+    def lattice_box(self, steps):
+        """The box a start lattice fills before the ellipse cuts it: centred, a whole even
+        number of lattice `steps` on each side, so the lattice keeps its nominal spacing."""
+        half = [steps[k] * math.ceil(self.radii[k] / steps[k]) for k in (0, 1)]
+        return (self.centre[0] - half[0], self.centre[1] - half[1]), (self.centre[0] + half[0], self.centre[1] + half[1])
+
+    def contains(self, x):
+        """Mask of the points x (n, 2) strictly inside."""
+        return (((x[:, 0] - self.centre[0]) / self.radii[0]) ** 2 + ((x[:, 1] - self.centre[1]) / self.radii[1]) ** 2) < 1.0
+
+
+def _fluid_block(table, source):
+    """A [[fluid]] table as a Box (min, max) or an Ellipse (centre, radii), never both."""
+    box, ellipse = {"min", "max"} & table.keys(), {"centre", "radii"} & table.keys()
+    where = f"{source}: [[fluid]]"
+    if box and ellipse:
+        raise ConfigError(f"{where} gives both a rectangle (min, max) and an ellipse (centre, radii): give one")
+    if ellipse:
+        if ellipse != {"centre", "radii"}:
+            raise ConfigError(f"{where} needs both 'centre' and 'radii' for an ellipse")
+        return Ellipse(table["centre"], _positive_pair(table["radii"], f"{where} radii"))
+    if box != {"min", "max"}:
+        raise ConfigError(f"{where} needs 'min' and 'max' (a rectangle) or 'centre' and 'radii' (an ellipse)")
+    return Box(table["min"], table["max"])
 
 
 @dataclass(frozen=True)
@@ -69,7 +129,7 @@ class Scene:
     description: str
     domain: tuple
     walls: bool
-    fluid: tuple  # of (Box, velocity)
+    fluid: tuple  # of (Box or Ellipse, velocity)
     solids: tuple  # of Box
     emitter: Emitter | None
     params: dict = field(default_factory=dict)
@@ -113,7 +173,7 @@ class Scene:
             description=str(data.get("description", "")),
             domain=_positive_pair(domain["size"], f"{source}: domain.size"),
             walls=domain.get("walls", True),
-            fluid=tuple((Box(t["min"], t["max"]), t.get("velocity", (0.0, 0.0))) for t in fluid),
+            fluid=tuple((_fluid_block(t, source), t.get("velocity", (0.0, 0.0))) for t in fluid),
             solids=tuple(Box(t["min"], t["max"]) for t in solids),
             emitter=Emitter(**{"start": 0.0, "stop": math.inf, **emitter}) if emitter is not None else None,
             params={k: coerce(k, v, where=f"parameter in {source} [params]") for k, v in params.items()},

@@ -29,7 +29,7 @@ from .context import Context
 from .emitter import Nozzle
 from .grid import NeighbourGrid
 from .kernels import SmoothingKernels
-from .lattices import fill
+from .lattices import fill, nominal_steps
 from .neighbours import NeighbourList
 from .particles import BoundaryParticles, FluidParticles
 from .stepper import DENSITY_RATIO_LIMIT, Stepper
@@ -134,7 +134,9 @@ class Simulation:
         (None where the scene starts dry: its emitter pours on the nominal spacing)."""
         xs, vs, steps = [], [], None
         for box, velocity in self.scene.fluid:
-            x, block_steps = fill(box.min, box.max, self.spacing, self.params["packing"])
+            lo, hi = box.lattice_box(nominal_steps(self.spacing, self.params["packing"]))
+            x, block_steps = fill(lo, hi, self.spacing, self.params["packing"])
+            x = x[box.contains(x)]  # cut to the block's shape (an ellipse)
             if not xs or len(x) > max(len(b) for b in xs):
                 steps = tuple(block_steps)
             xs.append(x)

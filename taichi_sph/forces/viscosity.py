@@ -27,8 +27,13 @@ class Viscosity_Mueller2003(Force):
 
     @ti.func
     def pair(self, i, j, dx, r2, r):
+        return self.drag(i, j, r, self.c.dynamic_viscosity[None])
+
+    @ti.func
+    def drag(self, i, j, r, mu):
+        """Fluid neighbour j's term of eq. 10 on i for the dynamic viscosity mu (Pa s)."""
         fluid, m = self.context.fluid, self.context.mass
-        drag = self.c.dynamic_viscosity[None] * m / (fluid.rho[i] * fluid.rho[j]) * self.context.kernels.viscosity_laplacian(r)
+        drag = mu * m / (fluid.rho[i] * fluid.rho[j]) * self.context.kernels.viscosity_laplacian(r)
         return drag * (fluid.v[j] - fluid.v[i])
 
     @ti.func

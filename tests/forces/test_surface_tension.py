@@ -62,3 +62,57 @@ def test_brackbill_drop_has_the_laplace_pressure(ti_cpu):
         inside.append(s["p"][r < 0.5 * radius].mean())
     # measured 0.93 sigma / R (0.88 at water's sigma)
     assert np.mean(inside) == pytest.approx(sigma / radius, rel=0.2)
+
+
+def _spread(sim):
+    """(fraction of particles beyond 1.5 R of the centroid, centroid speed, angular velocity)."""
+    s = sim.state()
+    d = s["x"] - s["x"].mean(axis=0)
+    radius = np.sqrt(sim.particle_count * sim.spacing**2 / np.pi)
+    omega = np.sum(d[:, 0] * s["v"][:, 1] - d[:, 1] * s["v"][:, 0]) / np.sum(d**2)
+    return np.mean(np.hypot(d[:, 0], d[:, 1]) > 1.5 * radius), np.linalg.norm(s["v"].mean(axis=0)), omega
+
+
+@pytest.mark.parametrize("model", ["brackbill", "becker"])
+@pytest.mark.parametrize("solver", ["dfsph", "wcsph"])
+def test_a_drop_at_100_sigma_holds_together_or_stops_named(ti_cpu, model, solver):
+    """Issue 11: at 100 x water's sigma the drop stays together or the run stops with a named
+    cause, never scatters silently. Measured at 0.3 s and 0.5 s: DFSPH Brackbill and Becker hold (all
+    particles within 1.5 R); WCSPH Brackbill holds but for 2 of 625 particles flung off at
+    the first corner collapse; WCSPH Becker stops (compression). Before the curvature average,
+    the damping floor and the balance, WCSPH Brackbill sent 73 % beyond 1.5 R by 0.15 s, at 4 m/s."""
+    sim = Simulation.from_scene("drop", surface_tension=model, sigma=7.28, pressure_solver=solver)
+    try:
+        sim.advance(0.3)
+    except SimulationDiverged as err:
+        assert err.quantity in ("density", "velocity", "speed", "iterations", "neighbours")
+        assert f"model {model}" in str(err)
+        return
+    out, _, _ = _spread(sim)
+    assert out <= 0.005
+
+
+def test_brackbill_keeps_a_free_drops_momentum_and_spin(ti_cpu):
+    """The surface force's net force and torque are taken off (a closed surface's sigma kappa n
+    integrates to zero): at 100 x sigma the drop drifted at 0.2 m/s and spun up to 15 rad/s
+    in 1.4 s without it; measured with it, |v mean| < 1e-6 m/s and |omega| < 0.02 rad/s."""
+    sim = Simulation.from_scene("drop", surface_tension="brackbill", sigma=7.28)
+    sim.advance(0.6)
+    out, drift, omega = _spread(sim)
+    assert out == 0.0
+    assert drift < 1e-3
+    assert abs(omega) < 0.5
+    assert roundness(sim.state()["x"]) > 0.95
+
+
+def test_brackbill_damping_floor_is_only_where_the_surface_lacks_it(ti_cpu):
+    """surface_ohnesorge = 0.1: the surface pairs get nu = 0.1 sqrt(sigma dx / rho0) minus the
+    viscosity in force, never less than 0."""
+    sim = Simulation.from_scene("drop", surface_tension="brackbill")
+    assert sim.coefficients()["SurfaceTension_Brackbill1992.surface_viscosity"] == 0.0  # water's sigma: enough
+    sim.set_param("sigma", 7.28)
+    needed = 0.1 * np.sqrt(7.28 * sim.spacing / 1000.0)
+    assert sim.coefficients()["SurfaceTension_Brackbill1992.surface_viscosity"] == pytest.approx(
+        (needed - sim.params["viscosity"]) * 1000.0, rel=1e-5)
+    sim.set_param("surface_ohnesorge", 0.0)
+    assert sim.coefficients()["SurfaceTension_Brackbill1992.surface_viscosity"] == 0.0

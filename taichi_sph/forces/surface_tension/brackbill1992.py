@@ -2,6 +2,20 @@
 continuum surface force f = sigma kappa n, with n = grad c of a colour field c (eq. 6's
 kernel) and the curvature kappa = -div(n / |n|), applied where |n| h > normal_threshold.
 
+Departure: the curvature is averaged over the surface particles within the support (a
+Shepard filter) before it is used. The raw particle estimate is noisy at the particle
+scale, and where the physical viscosity is too small to damp that noise it feeds energy into
+the surface: a drop at 100 x sigma (or at sigma with a tenth of the viscosity) tore apart
+(WCSPH: 93 % of the particles beyond 1.5 R by 0.5 s; 2 % averaged), while the averaged one
+keeps the Laplace pressure and the mode-2 period (`python main.py validate`, README).
+
+Departure: a floor on the surface's damping. Capillary waves at the particle scale are the
+fastest and the least damped; below an Ohnesorge number nu sqrt(rho0 / (sigma dx)) of about
+0.06 (measured with DFSPH: 0.041 tore the drop apart, 0.083 held) the particle noise they
+carry grows and sheds particles. Pairs with a surface particle get the viscosity (eq. 10's
+term) that brings the surface up to `surface_ohnesorge`; at the drop scene's sigma and
+viscosity it adds nothing.
+
 The `curvature` option picks the curvature:
 - "csf": kappa = -div(n / |n|) (Morris 2000), Brackbill's own form (model `brackbill`);
 - "paper": the paper's eq. 11 as printed, f = -sigma lap(c) n / |n| (model
@@ -9,9 +23,12 @@ The `curvature` option picks the curvature:
   surfaces too (README: it diverges).
 """
 
+import math
+
 import taichi as ti
 
 from ...config.params import Param
+from ..viscosity import Viscosity_Mueller2003
 from .base import SurfaceTension
 
 
@@ -26,6 +43,7 @@ class ColourField:
         self.normal = ti.Vector.field(2, ti.f32, shape=size)
         self.unit_normal = ti.Vector.field(2, ti.f32, shape=size)  # n / |n| past the threshold, else 0
         self.laplacian = ti.field(ti.f32, shape=size)
+        self.raw_curvature = ti.field(ti.f32, shape=size)  # before the average
         self.curvature = ti.field(ti.f32, shape=size)
 
     @ti.func
@@ -34,6 +52,7 @@ class ColourField:
         self._normals(mass, threshold, n)
         if ti.static(curvature):
             self._curvature(threshold, n)
+            self._average_curvature(n)
 
     @ti.func
     def _normals(self, mass, threshold, n):
@@ -64,7 +83,26 @@ class ColourField:
                 self.neighbours.for_each(i, self._divergence_pair, acc)
                 if acc[1] > 0.0:
                     kappa = -acc[0] / acc[1]
+            self.raw_curvature[i] = kappa
+
+    @ti.func
+    def _average_curvature(self, n):
+        """kappa_i = sum_j kappa_j W_ij / sum_j W_ij over the surface particles j within the
+        support (those with a unit normal), i among them."""
+        for i in range(n):
+            kappa = 0.0
+            if self.unit_normal[i].dot(self.unit_normal[i]) > 0.0:
+                acc = ti.Vector([0.0, 0.0])
+                self.neighbours.for_each(i, self._average_pair, acc)
+                kappa = acc[0] / acc[1]  # > 0: i is on its own list
             self.curvature[i] = kappa
+
+    @ti.func
+    def _average_pair(self, i, j, acc: ti.template()):
+        if self.unit_normal[j].dot(self.unit_normal[j]) > 0.0:
+            dx = self.fluid.x[i] - self.fluid.x[j]
+            w = self.kernels.quartic(dx.dot(dx))
+            acc += ti.Vector([w * self.raw_curvature[j], w])
 
     @ti.func
     def _divergence_pair(self, i, j, acc: ti.template()):
@@ -79,24 +117,94 @@ class ColourField:
 @ti.data_oriented
 class SurfaceTension_Brackbill1992(SurfaceTension):
     PARAMS = {"normal_threshold": Param(float, 0.3, 0.0, 10.0, "",
-                                        "Brackbill: apply the force where |grad c| h exceeds this")}
+                                        "Brackbill: apply the force where |grad c| h exceeds this"),
+              "surface_ohnesorge": Param(float, 0.1, 0.0, 10.0, "",
+                                         "Brackbill: least nu sqrt(rho0 / (sigma dx)) at the surface; surface pairs "
+                                         "get the viscosity it lacks (0 = off)")}
     particle_term = has_passes = True
 
     def __init__(self, context, curvature="csf"):
-        super().__init__(context, "normal_threshold")
+        super().__init__(context, "normal_threshold", "surface_viscosity")
         self.curvature = curvature
+        self.pair_term = curvature == "csf"  # the damping floor; the paper's eq. 11 stays as printed
         self.colour = ColourField(context.fluid, context.neighbours, context.kernels)
+        self.viscosity = Viscosity_Mueller2003(context)
+        self.accel = ti.Vector.field(2, ti.f32, shape=max(1, context.fluid.capacity))
+        self.net = ti.Vector.field(2, ti.f32, shape=())
+        self.centre = ti.Vector.field(2, ti.f32, shape=())
+        self.spin = ti.Vector.field(2, ti.f32, shape=())
+        self.surface_count = ti.field(ti.i32, shape=())
 
     def calibrate(self, params):
         super().calibrate(params)
         self.c.normal_threshold[None] = params["normal_threshold"] / self.context.support_radius
+        rho0 = params["rest_density"]
+        needed = params["surface_ohnesorge"] * math.sqrt(params["sigma"] * self.context.spacing / rho0)
+        self.c.surface_viscosity[None] = max(0.0, needed - params["viscosity"]) * rho0  # dynamic, Pa s
 
     @ti.func
     def prepare(self, n):
+        """The colour field, then each particle's surface acceleration; "csf" then removes
+        their net force (see `_balance`)."""
         self.colour.compute(self.context.mass, self.c.normal_threshold[None], n, self.curvature == "csf")
+        for i in range(n):
+            self.accel[i] = self._surface_acceleration(i)
+        if ti.static(self.curvature == "csf"):
+            self._balance(n)
+
+    @ti.func
+    def _balance(self, n):
+        """Departure: the net force and the net torque of the surface force are taken off the
+        surface particles (a uniform acceleration and a rigid angular one). Round a closed
+        surface sigma kappa n integrates to zero force and zero torque, but the particle
+        estimates do not quite: at 100 x sigma a drop drifted across its box at 0.2 m/s and
+        spun up to 15 rad/s in 1.4 s (equal masses: forces are m times accelerations)."""
+        x = ti.static(self.context.fluid.x)
+        self.net[None] = ti.Vector([0.0, 0.0])
+        self.centre[None] = ti.Vector([0.0, 0.0])
+        self.surface_count[None] = 0
+        for i in range(n):
+            if self._on_surface(i):
+                self.net[None] += self.accel[i]
+                self.centre[None] += x[i]
+                self.surface_count[None] += 1
+        count = ti.max(ti.cast(self.surface_count[None], ti.f32), 1.0)
+        mean, centre = self.net[None] / count, self.centre[None] / count
+        self.spin[None] = ti.Vector([0.0, 0.0])  # (torque, moment of inertia) about the centre
+        for i in range(n):
+            if self._on_surface(i):
+                self.accel[i] -= mean
+                d = x[i] - centre
+                self.spin[None] += ti.Vector([d[0] * self.accel[i][1] - d[1] * self.accel[i][0], d.dot(d)])
+        angular = self.spin[None][0] / ti.max(self.spin[None][1], 1e-30)
+        for i in range(n):
+            if self._on_surface(i):
+                d = x[i] - centre
+                self.accel[i] -= angular * ti.Vector([-d[1], d[0]])
+
+    @ti.func
+    def _on_surface(self, i):
+        unit = self.colour.unit_normal[i]
+        return unit.dot(unit) > 0.0
+
+    @ti.func
+    def pair(self, i, j, dx, r2, r):
+        """The damping floor: eq. 10's drag with the missing viscosity on pairs where i or j
+        is a surface particle (symmetric, so momentum is kept)."""
+        a = ti.Vector([0.0, 0.0])
+        mu = self.c.surface_viscosity[None]
+        if mu > 0.0:
+            surface_i, surface_j = self.colour.unit_normal[i], self.colour.unit_normal[j]
+            if surface_i.dot(surface_i) + surface_j.dot(surface_j) > 0.0:
+                a = self.viscosity.drag(i, j, r, mu)
+        return a
 
     @ti.func
     def particle(self, i):
+        return self.accel[i]
+
+    @ti.func
+    def _surface_acceleration(self, i):
         """Surface force per unit mass where |n| passes the threshold, else 0: "csf",
         sigma kappa n / rho (Brackbill 1992); "paper", eq. 11, -sigma lap(c) n / |n| / rho."""
         a = ti.Vector([0.0, 0.0])

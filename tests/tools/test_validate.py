@@ -1,0 +1,64 @@
+"""The validation command's measurements: the fit recovers a known oscillation, Rayleigh's
+and Laplace's laws hold for Brackbill where the README says, and bad input is named."""
+
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from taichi_sph.tools import validate
+
+ROOT = validate.Path(__file__).resolve().parents[2]
+
+
+def test_the_damped_fit_recovers_frequency_and_decay():
+    t = np.linspace(0.0, 0.9, 100)
+    y = 0.05 * np.exp(-1.5 * t) * np.cos(17.0 * t + 0.3) + 0.004
+    w, g = validate.damped_fit(t, y, 15.0)
+    assert w == pytest.approx(17.0, rel=0.005)
+    assert g == pytest.approx(1.5, abs=0.05)
+
+
+def test_rayleigh_frequency_is_the_2d_mode_2_law():
+    # omega^2 = n (n^2 - 1) sigma / (rho R^3): 6 sigma / (rho R^3) for n = 2
+    assert validate.rayleigh_omega(0.0728, 1000.0, 0.0113) == pytest.approx(math.sqrt(6 * 0.0728 / (1000 * 0.0113**3)))
+
+
+def test_the_cohesion_virial_of_a_uniform_lattice_matches_its_integral():
+    """p = -(rho0 k / 4) sum_j r^2 W on a lattice ~ -(rho0 k / 4) (2 pi / dx^2) int r^3 W dr."""
+    dx, h = 1e-3, 5e-3
+    g = (np.arange(-12, 13) * dx)
+    x = np.stack(np.meshgrid(g, g), axis=-1).reshape(-1, 2)
+    centre = np.flatnonzero(np.all(np.abs(x) < 1e-12, axis=1))
+    p = validate.cohesion_pressure(x, centre, 2.0, h, 1000.0)
+    integral = validate.reference.radial_moment(validate.reference.quartic, h, 3)
+    assert p == pytest.approx(-0.25 * 1000.0 * 2.0 * 2 * math.pi / dx**2 * integral, rel=0.02)
+
+
+def test_brackbill_mode_2_period_is_rayleighs_at_the_papers_resolution(ti_cpu):
+    """Measured +1.8 % at 625 (DFSPH); README table (python main.py validate)."""
+    check = validate.rayleigh_check("brackbill", 625)
+    assert check.note.startswith("decay")
+    assert abs(check.error) < 0.1
+
+
+def test_brackbill_laplace_pressure_at_the_finer_resolution(ti_cpu):
+    """Measured -3.6 % for R = 8 mm at 2,500 (DFSPH)."""
+    check = validate.laplace_check("brackbill", 2500, 0.008)
+    assert check.expected == pytest.approx(0.0728 / check.radius)
+    assert abs(check.error) < 0.05
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--model", "marangoni"], "invalid choice: 'marangoni'"),
+    (["--solver", "iisph"], "invalid choice: 'iisph'"),
+    (["--out-dir", "README.md"], "cannot write into 'README.md'"),
+])
+def test_bad_validate_arguments_give_one_clear_message(args, message):
+    result = subprocess.run([sys.executable, "main.py", "validate", *args], cwd=ROOT, capture_output=True, text=True,
+                            timeout=120)
+    assert result.returncode == 2
+    assert "Traceback" not in result.stderr
+    assert message in result.stderr
