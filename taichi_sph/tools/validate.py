@@ -146,6 +146,18 @@ def laplace_check(model, resolution, radius, solver=None, arch=None):
                  note, series)
 
 
+def laplace_slope(checks):
+    """sigma from two Laplace checks, (p1 - p2) / (1/R1 - 1/R2): free of any pressure the
+    model holds in the bulk whatever the radius (a pairwise cohesion's, or the rest of its
+    virial estimate)."""
+    first, second = checks[0], checks[-1]
+    sigma = first.expected * first.radius
+    measured = (first.measured - second.measured) / (1.0 / first.radius - 1.0 / second.radius)
+    offset = first.measured - measured / first.radius  # p = offset + sigma / R
+    return Check("laplace slope", first.model, first.particles + second.particles, first.resolution, 0.0, sigma,
+                 measured, "N/m", f"bulk offset {offset:.3g} Pa")
+
+
 def equivalent_radius(sim):
     """The radius of the disc whose area the particles fill (each spacing^2)."""
     return sim.spacing * math.sqrt(sim.particle_count / math.pi)
@@ -211,8 +223,9 @@ def checks(models, resolutions, solver=None, arch=None):
     for model in models:
         for resolution in resolutions:
             yield roundness_check(model, resolution, solver, arch)
-            for radius in LAPLACE_RADII:
-                yield laplace_check(model, resolution, radius, solver, arch)
+            laplace = [laplace_check(model, resolution, radius, solver, arch) for radius in LAPLACE_RADII]
+            yield from laplace
+            yield laplace_slope(laplace)
             yield rayleigh_check(model, resolution, solver, arch)
 
 
@@ -231,6 +244,7 @@ def line(check):
     """One printed line per check."""
     what = {"roundness": f"square drop, roundness at {ROUND_SECONDS:g} s",
             "laplace": f"round drop R = {1000 * check.radius:.1f} mm, interior pressure vs sigma/R",
+            "laplace slope": "sigma from the two round drops' pressures",
             "rayleigh": f"elliptic drop R = {1000 * check.radius:.1f} mm, mode-2 period vs Rayleigh"}[check.test]
     error = "" if check.test == "roundness" else f" ({100 * check.error:+.1f} %)"
     return (f"{check.model:<10} {check.resolution:>5} ({check.particles:>5} particles)  {what}: "

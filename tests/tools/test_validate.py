@@ -62,3 +62,12 @@ def test_bad_validate_arguments_give_one_clear_message(args, message):
     assert result.returncode == 2
     assert "Traceback" not in result.stderr
     assert message in result.stderr
+
+
+def test_the_laplace_slope_is_free_of_a_bulk_offset():
+    checks = [validate.Check("laplace", "becker", 300, 625, r, 0.0728 / r, 40.0 + 0.05 / r, "Pa")
+              for r in validate.LAPLACE_RADII]
+    slope = validate.laplace_slope(checks)
+    assert slope.measured == pytest.approx(0.05)
+    assert slope.error == pytest.approx(0.05 / 0.0728 - 1.0)
+    assert slope.note == "bulk offset 40 Pa"

@@ -14,7 +14,14 @@ the pairwise energy along a lattice row is corrugated enough to give the lattice
 strength. A longer cohesion removes it (README, measured). The cohesion has its own
 neighbour list and pass, so the SPH passes keep their short lists.
 
-k is not a physical sigma, so it is calibrated from one: `cohesion_line_tension_factor`.
+k is not a physical sigma, so it is calibrated from one: `cohesion_line_tension_factor`, the
+2D Kirkwood-Buff sum, which assumes a uniform fluid with a sharp edge. Departure: the model
+`becker` delivers more than that sum says. Measured with DFSPH by the mode-2 period of an
+elliptic drop at 2,500 particles (`python main.py validate`), k from the sum alone gave
+2.85 sigma (period 41 % short), k / 2.6 a period 12 % short, k / 3.2 4 % long; so k is
+divided by DELIVERED_PER_SIGMA = 3, measured at the default cohesion_range of 5. Why the
+sum is off by 3 is open (the surface layer of an SPH drop is not the uniform fluid it
+assumes). `becker_paper` keeps the sum alone, as the paper would.
 """
 
 import math
@@ -28,6 +35,7 @@ from ...core.neighbours import NeighbourList
 from .base import SurfaceTension
 
 KERNELS = {"quartic": reference.quartic, "paper": reference.paper_cohesion}
+DELIVERED_PER_SIGMA = {"quartic": 3.0, "paper": 1.0}  # measured (above)
 
 
 def cohesion_line_tension_factor(kernel, spacing, h):
@@ -64,7 +72,8 @@ class SurfaceTension_Becker2007(SurfaceTension):
         super().calibrate(params)
         ctx = self.context
         factor = cohesion_line_tension_factor(KERNELS[self.kernel], ctx.spacing, self.kernels.h)
-        self.c.cohesion[None] = params["sigma"] / (ctx.mass / ctx.spacing**2 * factor)  # n m = m / dx^2
+        kirkwood_buff = params["sigma"] / (ctx.mass / ctx.spacing**2 * factor)  # n m = m / dx^2
+        self.c.cohesion[None] = kirkwood_buff / DELIVERED_PER_SIGMA[self.kernel]
 
     @ti.func
     def lists_rebuilt(self, n):

@@ -133,7 +133,6 @@ class SurfaceTension_Brackbill1992(SurfaceTension):
         self.net = ti.Vector.field(2, ti.f32, shape=())
         self.centre = ti.Vector.field(2, ti.f32, shape=())
         self.spin = ti.Vector.field(2, ti.f32, shape=())
-        self.surface_count = ti.field(ti.i32, shape=())
 
     def calibrate(self, params):
         super().calibrate(params)
@@ -154,38 +153,31 @@ class SurfaceTension_Brackbill1992(SurfaceTension):
 
     @ti.func
     def _balance(self, n):
-        """Departure: the net force and the net torque of the surface force are taken off the
-        surface particles (a uniform acceleration and a rigid angular one). Round a closed
-        surface sigma kappa n integrates to zero force and zero torque, but the particle
-        estimates do not quite: at 100 x sigma a drop drifted across its box at 0.2 m/s and
-        spun up to 15 rad/s in 1.4 s (equal masses: forces are m times accelerations)."""
+        """Departure: the net force and the net torque of the surface force are taken off
+        the water as a whole (a uniform acceleration and a rigid angular one on every
+        particle). Round a closed surface sigma kappa n integrates to zero force and torque,
+        but the particle estimates do not quite: a free drop at water's sigma drifted at
+        0.015 m/s by 1.5 s, and at 100 x sigma at 0.2 m/s while it spun up to 15 rad/s in
+        1.4 s. Taken off the surface particles alone, the same correction pushed one side in
+        and the drop crept out of round (0.965 -> 0.931 over 1.5 s); spread over the water
+        it moves nothing but the whole (equal masses: forces are m times accelerations)."""
         x = ti.static(self.context.fluid.x)
         self.net[None] = ti.Vector([0.0, 0.0])
         self.centre[None] = ti.Vector([0.0, 0.0])
-        self.surface_count[None] = 0
         for i in range(n):
-            if self._on_surface(i):
-                self.net[None] += self.accel[i]
-                self.centre[None] += x[i]
-                self.surface_count[None] += 1
-        count = ti.max(ti.cast(self.surface_count[None], ti.f32), 1.0)
+            self.net[None] += self.accel[i]
+            self.centre[None] += x[i]
+        count = ti.max(ti.cast(n, ti.f32), 1.0)
         mean, centre = self.net[None] / count, self.centre[None] / count
         self.spin[None] = ti.Vector([0.0, 0.0])  # (torque, moment of inertia) about the centre
         for i in range(n):
-            if self._on_surface(i):
-                self.accel[i] -= mean
-                d = x[i] - centre
-                self.spin[None] += ti.Vector([d[0] * self.accel[i][1] - d[1] * self.accel[i][0], d.dot(d)])
+            self.accel[i] -= mean
+            d = x[i] - centre
+            self.spin[None] += ti.Vector([d[0] * self.accel[i][1] - d[1] * self.accel[i][0], d.dot(d)])
         angular = self.spin[None][0] / ti.max(self.spin[None][1], 1e-30)
         for i in range(n):
-            if self._on_surface(i):
-                d = x[i] - centre
-                self.accel[i] -= angular * ti.Vector([-d[1], d[0]])
-
-    @ti.func
-    def _on_surface(self, i):
-        unit = self.colour.unit_normal[i]
-        return unit.dot(unit) > 0.0
+            d = x[i] - centre
+            self.accel[i] -= angular * ti.Vector([-d[1], d[0]])
 
     @ti.func
     def pair(self, i, j, dx, r2, r):
