@@ -33,7 +33,8 @@ def test_q_quits_and_h_shows_the_help(world, capsys):
     assert len(window.shown) == 4  # the frame that took the q is still drawn, then the loop ends
     assert window.shown[0][1] == [] and any("quit" in line for line in window.shown[2][1])
     out = capsys.readouterr().out.splitlines()
-    assert out[:2] == ["help: on", "quit"] and out[-1].startswith("stats (whole run")
+    said = [line for line in out if not line.startswith("stats: ")]  # the loop's periodic line, when frames are slow
+    assert said[:2] == ["help: on", "quit"] and out[-1].startswith("stats (whole run")
 
 
 def test_a_click_drops_water_where_the_mouse_is(world):
