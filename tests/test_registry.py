@@ -51,3 +51,10 @@ def test_readme_method_table_matches_the_registry():
     rows = re.findall(r"^\| `(\w+)` \| `(\w+)` \| (.+?) \|$", readme, re.M)
     expected = [(m.parameter, e.name, e.help) for m in registry.CHOOSERS for e in m.entries.values()]
     assert rows == expected
+
+
+def test_readme_parameter_table_lists_every_parameter():
+    """Every name of the one parameter table (core and each method's) has its README row."""
+    readme = (ROOT / "README.md").read_text()
+    missing = [name for name in table() if not re.search(rf"^\| {name} \|", readme, re.M)]
+    assert missing == []
