@@ -71,3 +71,18 @@ def test_the_laplace_slope_is_free_of_a_bulk_offset():
     assert slope.measured == pytest.approx(0.05)
     assert slope.error == pytest.approx(0.05 / 0.0728 - 1.0)
     assert slope.note == "bulk offset 40 Pa"
+
+
+def test_run_prints_and_writes_its_table(tmp_path, monkeypatch, capsys):
+    """The command's output path, with the checks replaced by two known results."""
+    done = [validate.Check("roundness", "brackbill", 625, 625, 0.0, 1.0, 0.97, "", "held", [(0.5, 0.9), (1.0, 0.97)]),
+            validate.Check("rayleigh", "brackbill", 624, 625, 0.0113, 0.36, 0.3665, "s", "decay 1.33 1/s",
+                           [(0.0, 0.06), (0.1, 0.0)])]
+    monkeypatch.setattr(validate, "checks", lambda *a: iter(done))
+    validate.run(True, tmp_path / "out")
+    printed = capsys.readouterr().out
+    assert "mode-2 period vs Rayleigh: 0.3665 s against 0.36 (+1.8 %)" in printed
+    rows = (tmp_path / "out" / "validate.csv").read_text().splitlines()
+    assert rows[0].startswith("test,model,resolution") and len(rows) == 3
+    assert "| rayleigh | brackbill | 625 | 624 | 11.3 | 0.36 | 0.3665 | s | +1.8 |" in (tmp_path / "out" / "validate.md").read_text()
+    assert (tmp_path / "out" / "validate.png").stat().st_size > 10_000
