@@ -85,4 +85,9 @@ def test_run_prints_and_writes_its_table(tmp_path, monkeypatch, capsys):
     rows = (tmp_path / "out" / "validate.csv").read_text().splitlines()
     assert rows[0].startswith("test,model,resolution") and len(rows) == 3
     assert "| rayleigh | brackbill | 625 | 624 | 11.3 | 0.36 | 0.3665 | s | +1.8 |" in (tmp_path / "out" / "validate.md").read_text()
-    assert (tmp_path / "out" / "validate.png").stat().st_size > 10_000
+    try:
+        import matplotlib  # noqa: F401  (the optional [bench] extra)
+    except ImportError:
+        assert "matplotlib is not installed" in printed and not (tmp_path / "out" / "validate.png").exists()
+    else:
+        assert (tmp_path / "out" / "validate.png").stat().st_size > 10_000
