@@ -17,3 +17,18 @@ def ti_cpu():
     import taichi as ti
 
     return ti
+
+
+def serial_and_parallel_states(monkeypatch, build, steps):
+    """The states after `steps` steps of `build()` forced onto the serial batch path, then
+    onto the parallel launches: (serial, parallel, the parallel run's Simulation)."""
+    from taichi_sph.core import stepper
+
+    states = []
+    for capacity in (10**9, 0):
+        monkeypatch.setattr(stepper, "SERIAL_CAPACITY", capacity)
+        sim = build()
+        assert sim.stepper.serial == (capacity > 0)
+        sim.step(steps)
+        states.append(sim.state())
+    return states[0], states[1], sim

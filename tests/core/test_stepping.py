@@ -3,10 +3,11 @@ runs (serially in one launch, or one parallel launch a step) agree with their re
 
 import numpy as np
 import pytest
+from conftest import serial_and_parallel_states
 
 from taichi_sph import Simulation
 from taichi_sph.config.scene import Scene
-from taichi_sph.core import stepper, timestep
+from taichi_sph.core import timestep
 
 TANK = {"domain": {"size": [0.3, 0.3], "walls": True}, "fluid": [{"min": [0.0, 0.0], "max": [0.3, 0.15]}],
         "params": {"particles": 400, "surface_tension": "becker", "sound_speed": 20.0, "viscosity": 1e-3,
@@ -96,14 +97,7 @@ def test_serial_and_parallel_batches_agree(ti_cpu, monkeypatch):
     """The serial launch (small scenes) and the parallel launches (large ones) run the same
     passes over the same lists in the same order: they differ only by the compiler's
     rounding (fused multiply-adds), a few ulps of each quantity after 100 steps."""
-    states = []
-    for capacity in (10**9, 0):
-        monkeypatch.setattr(stepper, "SERIAL_CAPACITY", capacity)
-        sim = tank()
-        assert sim.stepper.serial == (capacity > 0)
-        sim.step(100)
-        states.append(sim.state())
-    a, b = states
+    a, b, sim = serial_and_parallel_states(monkeypatch, tank, 100)
     # relative to each quantity's largest value; p = B ((rho/rho0)^7 - 1) turns one ulp of rho
     # into 2e-5 of p, and v takes the differences of large pressure forces
     for key, tolerance in (("x", 1e-6), ("rho", 1e-6), ("v", 1e-4), ("p", 1e-4)):

@@ -4,10 +4,10 @@ that cannot converge stops with its cause, and the two launch paths agree."""
 
 import numpy as np
 import pytest
+from conftest import serial_and_parallel_states
 
 from taichi_sph import Simulation, SimulationDiverged
 from taichi_sph.config.scene import Scene
-from taichi_sph.core import stepper
 from taichi_sph.tools.metrics import front_position, hydrostatic_error, roundness
 
 TANK = {"domain": {"size": [0.4, 0.3], "walls": True}, "fluid": [{"min": [0.0, 0.0], "max": [0.4, 0.2]}],
@@ -102,14 +102,7 @@ def test_serial_and_parallel_batches_agree(ti_cpu, monkeypatch):
     parallel path sums the residual in another order, so near its tolerance a solve may stop
     an iteration sooner or later: the two agree to the tolerance, not to rounding (measured
     after 30 steps: 1.4e-3 of a spacing; a missing pass shows as tenths)."""
-    states = []
-    for capacity in (10**9, 0):
-        monkeypatch.setattr(stepper, "SERIAL_CAPACITY", capacity)
-        sim = tank()
-        assert sim.stepper.serial == (capacity > 0)
-        sim.step(30)
-        states.append(sim.state())
-    a, b = states
+    a, b, sim = serial_and_parallel_states(monkeypatch, tank, 30)
     assert np.abs(a["x"] - b["x"]).max() <= 0.01 * sim.spacing
     assert np.abs(a["rho"] - b["rho"]).max() <= 0.001 * 1000.0  # the density tolerance, 0.1 %
 
