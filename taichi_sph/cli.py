@@ -305,12 +305,13 @@ def bench_module_doc():
     return bench_module.__doc__.split("\n\n")[0]
 
 
-def start(scene, size, panel_width=0, arch=None):
-    """The Simulation and its Renderer, announced in one line on standard error."""
+def start(scene, size, panel_width=0, arch=None, kind=None):
+    """The Simulation (or `kind`, a class of the same calls) and its Renderer, announced in
+    one line on standard error."""
     from .io.render import Renderer
     from .simulation import Simulation
 
-    sim = Simulation(scene, arch=arch)
+    sim = (kind or Simulation)(scene, arch=arch)
     print(
         f"taichi_sph: scene {scene.name}, {sim.particle_count} particles "
         f"(capacity {sim.capacity}), solver {sim.params['pressure_solver']}, "
@@ -326,6 +327,7 @@ def window(scene, args):
             "--out and --dump need --headless; in the window, g records a GIF and f saves a PNG"
         )
     from .app import loop, window
+    from .app.worker import RemoteSimulation
 
     window.check_display()
     size = parse_size(args.size) if args.size else loop.window_size(scene)
@@ -335,8 +337,11 @@ def window(scene, args):
         and not any(s.startswith("particles=") for s in args.set)
     ):
         scene = scene.with_params(particles=scene.window_particles)
-    sim, renderer = start(loop.with_room(scene), *loop.picture(size), arch=args.arch)
-    return loop.run(sim, renderer, f"taichi_sph: {scene.name}", size=size)
+    sim, renderer = start(
+        loop.with_room(scene), *loop.picture(size, scene), arch=args.arch, kind=RemoteSimulation
+    )
+    with sim:  # the steps in a worker process, the drawing here (app/worker.py)
+        return loop.run(sim, renderer, f"taichi_sph: {scene.name}", size=size)
 
 
 def headless(scene, size, args):

@@ -42,7 +42,7 @@ KEY_LABELS = {"lmb": "mouse click", "up": "Up", "down": "Down", "escape": "Escap
 
 DROP_RADIUS = 6.0  # spacings: about 110 particles
 RECORDING_LIMIT = 300  # frames; a longer recording stops and is saved
-LINE_WIDTH = 44  # characters of a status line: the panel strip's width
+LINE_WIDTH = 40  # characters of a status line: the panel strip's least width
 
 
 def key_name(key):

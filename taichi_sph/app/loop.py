@@ -6,34 +6,49 @@ and shows it with the status lines. Stdout gets one line per action and a stats 
 few seconds.
 """
 
+import os
 import time
 
 from .. import registry
 from . import ROOM
 from .controls import Controller, help_rows
 from .window import open_window
+from .worker import RemoteSimulation
 
 TARGET_FPS = 30
 STATS_INTERVAL = 5.0  # wall seconds between stats lines
-HEIGHT = 720  # pixels: the window's default height; its width follows the scene's aspect
-PANEL_WIDTH = 400  # pixels at the left for the status and the key help, beside the water
-# The picture is drawn at this fraction of the window's resolution and scaled up to it:
-# measured on lavapipe at 1320 x 720, a full-size picture costs 10 ms to draw and 18 ms a
-# frame to show, a half-size one 2.5 ms and 13.7 ms (the text stays at full resolution).
+HEIGHT = 540  # pixels: the window's default height; its width follows the scene's aspect
+PANEL_WIDTH = 300  # pixels at the left, at least, for the status and the key help
+LEAST_WIDTH = 960  # pixels: a narrower scene's window gives the rest to the panel strip
+# Presenting a frame costs in proportion to the window's pixels on a software Vulkan: measured
+# on lavapipe under Xvfb with the other core busy (as the worker keeps it), 28-31 ms at
+# 1360 x 720 and 17.5 ms at 960 x 540, whatever the picture's size or format. The picture is
+# drawn at this fraction of the window's resolution and scaled up (a full-size one cost 10 ms
+# to draw against 2.5 ms; the text stays at full resolution).
 PICTURE_SCALE = 0.5
+MOST_FPS = float(os.environ.get("TAICHI_SPH_FPS", 40))
+BUSY_NOTICE = 0.5  # s: a worker busy this long (a first compile) is said on screen
 
 
 def window_size(scene):
-    """The window's default size: HEIGHT high, the scene's aspect, and the panel strip."""
+    """The window's default size: HEIGHT high, the scene at its aspect, and the panel strip
+    (wider where that makes the window LEAST_WIDTH wide)."""
     w, h = scene.domain
-    return PANEL_WIDTH + int(round(HEIGHT * w / h)), HEIGHT
+    water = int(round(HEIGHT * w / h))
+    return max(LEAST_WIDTH, PANEL_WIDTH + water), HEIGHT
 
 
-def picture(window):
+def panel_width(window, scene):
+    """The panel strip's width in a window of `window` (width, height) pixels: what the
+    scene at its aspect leaves, at least PANEL_WIDTH."""
+    w, h = scene.domain
+    return max(PANEL_WIDTH, window[0] - int(round(window[1] * w / h)))
+
+
+def picture(window, scene):
     """(size, panel width) of the picture for a window of `window` (width, height) pixels."""
-    return (max(16, int(window[0] * PICTURE_SCALE)), max(16, int(window[1] * PICTURE_SCALE))), int(
-        PANEL_WIDTH * PICTURE_SCALE
-    )
+    size = (max(16, int(window[0] * PICTURE_SCALE)), max(16, int(window[1] * PICTURE_SCALE)))
+    return size, int(panel_width(window, scene) * PICTURE_SCALE)
 
 
 def with_room(scene):
@@ -87,25 +102,34 @@ class Pacer:
 
 
 class Span:
-    """Frames, steps and simulated seconds counted from its start, for the stats lines."""
+    """Frames, steps and simulated seconds counted from its start, and where a frame's wall
+    time went (PARTS: keys and commands, the steps or collecting them, drawing, presenting),
+    for the stats lines."""
+
+    PARTS = ("keys", "steps", "draw", "show")
 
     def __init__(self):
         self.start = time.perf_counter()
         self.frames, self.steps, self.sim_seconds = 0, 0, 0.0
+        self.parts = dict.fromkeys(self.PARTS, 0.0)
 
-    def add(self, steps, sim_seconds):
+    def add(self, steps, sim_seconds, parts):
         self.frames += 1
         self.steps += steps
         self.sim_seconds += sim_seconds
+        for name, seconds in parts.items():
+            self.parts[name] += seconds
 
     def wall(self):
         return time.perf_counter() - self.start
 
     def line(self, particles):
         wall = max(self.wall(), 1e-9)
+        frames = max(1, self.frames)
+        split = ", ".join(f"{name} {1e3 * self.parts[name] / frames:.1f}" for name in self.PARTS)
         return (
             f"{self.frames / wall:.1f} fps, {self.sim_seconds / wall:.3g} sim s / wall s, "
-            f"{self.steps / max(1, self.frames):.1f} steps/frame, {particles} particles"
+            f"{self.steps / frames:.1f} steps/frame, {particles} particles; ms a frame: {split}"
         )
 
 
@@ -118,6 +142,9 @@ def run(sim, renderer, title, window=None, size=None):
     )
     controller = Controller(sim, renderer)
     pacer, interval, whole = Pacer(), Span(), Span()
+    # a worker steps while this process draws: each frame starts an advance of the wall time
+    # since the last one began, and draws what the worker last finished
+    pipelined = isinstance(sim, RemoteSimulation)
     help_lines = [f"{' / '.join(keys)}: {text}" for keys, text in help_rows()]
     status = 0
     try:
@@ -126,17 +153,30 @@ def run(sim, renderer, title, window=None, size=None):
             for key in window.keys():
                 controller.press(key, window.cursor())
             stepping = time.perf_counter()
-            simulated, steps = controller.advance_time(pacer.seconds(), pacer.steps)
+            if pipelined:
+                seconds = min(stepping - sim.requested_at, Pacer.LONGEST_FRAME)
+                simulated, steps = controller.advance_time(seconds, None)
+            else:
+                simulated, steps = controller.advance_time(pacer.seconds(), pacer.steps)
             stepped = time.perf_counter()
             renderer.draw()
+            drawn = time.perf_counter()
+            top = pacer.line(controller.paused)
+            if pipelined and sim.busy and stepped - sim.requested_at > BUSY_NOTICE:
+                top = f"waiting for the simulation ({stepped - sim.requested_at:.0f} s: compiling?)"
             window.show(
                 renderer.image,
-                [pacer.line(controller.paused), *controller.status_lines()],
+                [top, *controller.status_lines()],
                 help_lines if controller.show_help else [],
             )
-            pacer.frame_done(steps, stepped - stepping, time.perf_counter() - started, simulated)
+            if pipelined:  # no faster than MOST_FPS: the rest of the core is the worker's
+                time.sleep(max(0.0, started + 1.0 / MOST_FPS - time.perf_counter()))
+            shown = time.perf_counter()
+            pacer.frame_done(steps, stepped - stepping, shown - started, simulated)
+            parts = {"keys": stepping - started, "steps": stepped - stepping,
+                     "draw": drawn - stepped, "show": shown - drawn}  # fmt: skip
             for span in (interval, whole):
-                span.add(steps, simulated)
+                span.add(steps, simulated, parts)
             if interval.wall() >= STATS_INTERVAL:
                 print(f"stats: {interval.line(sim.particle_count)}", flush=True)
                 interval = Span()

@@ -142,9 +142,8 @@ def test_window_draws_water_takes_keys_and_quits(
     app = App(["--scene", "drop", *flags], environment(DISPLAY=display, **hide), tmp_path)
     try:
         opened = app.wait_for("window: ")
-        assert opened.startswith(
-            f"window: {kind} 1120x720"
-        )  # 720 high, the drop's square and the panel strip
+        # 540 high: the drop's square and the panel strip, widened to the least width, 960
+        assert opened.startswith(f"window: {kind} 960x540")
         if hide:
             assert "GGUI unavailable: Vulkan must be available for GGUI" in opened
         end = time.monotonic() + 30
@@ -155,7 +154,7 @@ def test_window_draws_water_takes_keys_and_quits(
         app.wait_for(reply)
         app.press(quit_key)
         app.wait_for("quit")
-        assert app.wait_for("stats (whole run").endswith(" 625 particles")
+        assert " 625 particles; ms a frame: " in app.wait_for("stats (whole run")
         assert app.process.wait(timeout=30) == 0
     finally:
         app.stop()

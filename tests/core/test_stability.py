@@ -64,7 +64,8 @@ def test_surface_tension_from_zero_to_a_thousand_times(ti_cpu, model, scale, sol
     if err is None:
         assert sim.max_speed < 10.0  # finite, and slower than sound
     if scale == 1000.0 and err is None:  # the capillary limit takes over the time step
-        assert sim.binding_limit == "capillary"
+        limits = sim.time_step_limits()  # (with WCSPH it meets the acoustic one there)
+        assert limits["capillary"] <= 1.2 * min(limits.values())
 
 
 @pytest.mark.parametrize("solver", solvers())

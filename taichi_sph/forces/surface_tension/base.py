@@ -14,6 +14,12 @@ from ..base import Force
 @ti.data_oriented
 class SurfaceTension(Force):
     limit_name = "capillary"
+    # The capillary limit's fraction of Brackbill's bound sqrt(rho h^3 / (2 pi sigma)), h the
+    # smoothing length. Measured on the square drop with DFSPH (1 s; the 625-particle drop):
+    # at 0.25 Becker ran 0.34 and Brackbill 0.59 times real time (roundness 0.981, 0.961); at
+    # 0.5, 0.57 and 1.35 times (0.966, 0.975), and both held at 100 x sigma; at 1.0 Brackbill
+    # fell to 0.946. So 0.5: half the stability edge Brackbill's roundness shows.
+    CAPILLARY = 0.5
 
     def __init__(self, context, *coefficients):
         super().__init__(context)
@@ -30,10 +36,10 @@ class SurfaceTension(Force):
 
     @ti.pyfunc
     def time_step_limit(self, smoothing_length, max_speed, max_acceleration):
-        """dt <= 0.25 sqrt(rho h^3 / (2 pi sigma)), h the smoothing length (Brackbill et al.
-        1992)."""
+        """dt <= CAPILLARY sqrt(rho h^3 / (2 pi sigma)), h the smoothing length (Brackbill et
+        al. 1992)."""
         dt = NO_LIMIT
         if self.c.sigma[None] > 0.0:
             rho, sigma = self.context.physics.rest_density[None], self.c.sigma[None]
-            dt = 0.25 * ti.sqrt(rho * smoothing_length**3 / (2.0 * math.pi * sigma))
+            dt = self.CAPILLARY * ti.sqrt(rho * smoothing_length**3 / (2.0 * math.pi * sigma))
         return dt

@@ -1,0 +1,296 @@
+"""The window's simulation in a process of its own, so that the steps run on one core while
+the window draws and presents on the other (a Taichi kernel holds the GIL, so threads could
+not overlap them), and a first switch to a model or solver compiles there while the picture
+goes on.
+
+`RemoteSimulation` stands in for a `Simulation` in the window: the controller's commands
+(`set_param`, `pour`, `add_particles`, `free_points`, `reset`, `step`) are calls answered by
+the worker in order; a frame's `advance(seconds)` is pipelined: it collects the last frame's
+advance if that has finished and starts the next, so the worker steps frame k while the
+window draws frame k - 1 (one frame behind). The worker publishes the particles into shared
+memory after each advance; `view()` uploads them into the window's own fields for drawing.
+"""
+
+import multiprocessing
+import time
+import traceback
+from multiprocessing import shared_memory
+
+import numpy as np
+
+from ..config import errors
+from ..config.errors import SimulationDiverged, SPHError
+from ..simulation import ParticleView
+
+# what an advance reports back, besides the particles (Simulation's own attributes)
+MIRRORED = ("time", "steps", "dt", "binding_limit", "particle_count", "max_speed")
+STARTUP_SECONDS = 600.0  # the worker builds its Simulation (compiles) before it answers
+
+
+class WorkerError(SPHError):
+    """The simulation's process failed or ended: the message says why."""
+
+
+def _arrays(memory, capacity):
+    """x (capacity, 2), v (capacity, 2), rho, p (capacity,) f32 views of the shared block."""
+    views, offset = {}, 0
+    for name, shape in (("x", (capacity, 2)), ("v", (capacity, 2)), ("rho", (capacity,)),
+                        ("p", (capacity,))):  # fmt: skip
+        size = int(np.prod(shape)) * 4
+        views[name] = np.ndarray(shape, np.float32, buffer=memory.buf, offset=offset)
+        offset += size
+    return views
+
+
+def _block_size(capacity):
+    return max(1, capacity) * 6 * 4
+
+
+def _serve(connection, scene, arch):
+    """The worker's loop: build the Simulation, then answer calls until told to stop."""
+    from ..simulation import Simulation
+
+    memory = None
+    try:
+        try:
+            sim = Simulation(scene, arch=arch)
+        except SPHError as err:
+            connection.send(("error", (type(err).__name__, str(err), None)))
+            return
+        capacity = max(1, sim.capacity)
+        memory = shared_memory.SharedMemory(create=True, size=_block_size(capacity))
+        arrays = _arrays(memory, capacity)
+        _publish(sim, arrays)
+        connection.send(("ready", _facts(sim, memory.name)))
+        while True:
+            name, args = connection.recv()
+            if name == "stop":
+                break
+            try:
+                if name == "advance":
+                    sim.advance(*args)
+                    result = None
+                else:
+                    result = getattr(sim, name)(*args)
+                _publish(sim, arrays)
+                connection.send(("ok", (result, _mirror(sim))))
+            except SimulationDiverged as err:
+                _publish(sim, arrays)
+                connection.send(("diverged", (str(err), err.quantity, err.time, _mirror(sim))))
+            except SPHError as err:
+                connection.send(("error", (type(err).__name__, str(err), _mirror(sim))))
+    except (EOFError, KeyboardInterrupt):
+        pass
+    except Exception:  # noqa: BLE001 (the window says what went wrong, then ends)
+        connection.send(("failed", traceback.format_exc()))
+    finally:
+        if memory is not None:
+            memory.close()
+            memory.unlink()
+
+
+def _facts(sim, memory_name):
+    """What the window needs once: the layout, the scene, the shared block's name."""
+    return {"spacing": sim.spacing, "capacity": sim.capacity, "scene": sim.scene,
+            "support_radius": sim.support_radius, "mass": sim.mass, "arch": sim.arch,
+            "duration": sim.duration, "memory": memory_name, **_mirror(sim)}  # fmt: skip
+
+
+def _mirror(sim):
+    """The state the window shows, after each call."""
+    out = {name: getattr(sim, name) for name in MIRRORED}
+    out.update(params=dict(sim.params), status=sim.status(), pouring=sim.is_pouring(),
+               tunable=sim.tunable_params(), scales=sim.view().scales)  # fmt: skip
+    return out
+
+
+def _publish(sim, arrays):
+    """The live particles as drawing reads them (`Simulation.view`)."""
+    view = sim.view()
+    n = view.count
+    for name in ("x", "v", "rho", "p"):
+        arrays[name][:n] = getattr(view, name).to_numpy()[:n]
+
+
+class RemoteSimulation:
+    """A Simulation of `scene` running in a worker process, seen through the calls the window
+    makes. Close it (`close`, or a `with` block) to end the worker."""
+
+    def __init__(self, scene, arch=None):
+        import taichi as ti
+
+        from ..config import runtime
+
+        runtime.init(arch)  # the window's own Taichi, for drawing
+        context = multiprocessing.get_context("spawn")  # a fresh interpreter: its own Taichi
+        self._connection, child = context.Pipe()
+        self._process = context.Process(target=_serve, args=(child, scene, arch), daemon=True)
+        self._process.start()
+        child.close()
+        kind, facts = self._receive(STARTUP_SECONDS)
+        if kind != "ready":
+            self._process.join(10.0)
+            self._connection.close()
+            self._raise(kind, facts)
+        self.scene, self.spacing, self.capacity = (
+            facts["scene"],
+            facts["spacing"],
+            facts["capacity"],
+        )
+        self.support_radius, self.mass = facts["support_radius"], facts["mass"]
+        self.arch, self.duration = facts["arch"], facts["duration"]
+        self._memory = shared_memory.SharedMemory(name=facts["memory"])
+        self._arrays = _arrays(self._memory, max(1, self.capacity))
+        size = max(1, self.capacity)
+        self._fields = {name: ti.Vector.field(2, ti.f32, shape=size) for name in ("x", "v")}
+        self._fields.update({name: ti.field(ti.f32, shape=size) for name in ("rho", "p")})
+        self._in_flight = False
+        self.requested_at = -float("inf")  # perf_counter() of the last frame's advance sent
+        self._apply(facts)
+        self._upload()
+
+    # --- the worker's answers ----------------------------------------------------------
+    def _receive(self, timeout=None):
+        if timeout is not None and not self._connection.poll(timeout):
+            raise WorkerError(f"the simulation's process did not answer in {timeout:g} s")
+        try:
+            return self._connection.recv()
+        except EOFError:
+            raise WorkerError("the simulation's process ended") from None
+
+    def _raise(self, kind, payload):
+        if kind == "failed":
+            raise WorkerError(f"the simulation's process failed:\n{payload}")
+        if kind == "error":
+            name, message, mirror = payload
+            if mirror is not None:
+                self._apply(mirror)
+            raise getattr(errors, name, SPHError)(message)
+        raise WorkerError(f"unexpected answer from the simulation's process: {kind}")
+
+    def _settle(self, kind, payload):
+        """Take an answer: the mirrored state, and the error it carries, if any."""
+        if kind == "ok":
+            result, mirror = payload
+            self._apply(mirror)
+            return result
+        if kind == "diverged":
+            message, quantity, time, mirror = payload
+            self._apply(mirror)
+            self._upload()
+            raise SimulationDiverged(message, quantity, time)
+        return self._raise(kind, payload)
+
+    def _apply(self, mirror):
+        for name in MIRRORED:
+            setattr(self, name, mirror[name])
+        self.params, self._status, self._pouring = (
+            mirror["params"],
+            mirror["status"],
+            mirror["pouring"],
+        )
+        self._tunable, self._scales = tuple(mirror["tunable"]), mirror["scales"]
+
+    def _wait_in_flight(self):
+        """Collect the frame's advance still running, if any (its divergence included)."""
+        if self._in_flight:
+            self._in_flight = False
+            self._settle(*self._receive())
+            self._upload()
+
+    def _call(self, name, *args):
+        """A call answered in order, after the advance in flight."""
+        self._wait_in_flight()
+        self._connection.send((name, args))
+        result = self._settle(*self._receive())
+        self._upload()
+        return result
+
+    # --- time -----------------------------------------------------------------------------
+    def advance(self, seconds, max_steps=None):
+        """With `max_steps`, as Simulation.advance. Without (a window frame): collect the last
+        frame's advance if it has finished and start one of `seconds`; return the simulated
+        seconds collected (0 while the worker is still busy, compiling for example)."""
+        if max_steps is not None:
+            start = self.time
+            self._call("advance", seconds, max_steps)
+            return self.time - start
+        start = self.time
+        if self._in_flight:
+            if not self._connection.poll():
+                return 0.0
+            self._wait_in_flight()
+        self._connection.send(("advance", (seconds,)))
+        self._in_flight, self.requested_at = True, time.perf_counter()
+        return self.time - start
+
+    @property
+    def busy(self):
+        """Whether an advance is running in the worker now."""
+        return self._in_flight and not self._connection.poll()
+
+    def step(self, count=1):
+        start = self.time
+        self._call("step", count)
+        return self.time - start
+
+    # --- commands ---------------------------------------------------------------------
+    def set_param(self, name, value):
+        self._call("set_param", name, value)
+
+    def pour(self, on):
+        self._call("pour", on)
+
+    def add_particles(self, x, v=None):
+        return self._call("add_particles", np.asarray(x), None if v is None else np.asarray(v))
+
+    def free_points(self, points, clearance=0.99):
+        return self._call("free_points", np.asarray(points), clearance)
+
+    def reset(self):
+        self._call("reset")
+
+    def coefficients(self):
+        return self._call("coefficients")
+
+    # --- reading ------------------------------------------------------------------------
+    def is_pouring(self):
+        return self._pouring
+
+    def status(self):
+        return dict(self._status)
+
+    def tunable_params(self):
+        return self._tunable
+
+    def _upload(self):
+        for name, field in self._fields.items():
+            field.from_numpy(self._arrays[name])
+
+    def view(self):
+        f = self._fields
+        return ParticleView(self.particle_count, f["x"], f["v"], f["rho"], f["p"], self._scales)
+
+    # --- the end ----------------------------------------------------------------------
+    def close(self):
+        """End the worker (waits for an advance in flight first)."""
+        if self._process is None:
+            return
+        try:
+            if self._in_flight and self._process.is_alive():
+                self._connection.poll(30.0)
+            self._connection.send(("stop", ()))
+        except (OSError, ValueError):
+            pass
+        self._process.join(10.0)
+        if self._process.is_alive():
+            self._process.terminate()
+        self._memory.close()
+        self._connection.close()
+        self._process = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
