@@ -3,12 +3,14 @@ the window draws and presents on the other (a Taichi kernel holds the GIL, so th
 not overlap them), and a first switch to a model or solver compiles there while the picture
 goes on.
 
-`RemoteSimulation` stands in for a `Simulation` in the window: the controller's commands
-(`set_param`, `pour`, `add_particles`, `free_points`, `reset`, `step`) are calls answered by
-the worker in order; a frame's `advance(seconds)` is pipelined: it collects the last frame's
-advance if that has finished and starts the next, so the worker steps frame k while the
-window draws frame k - 1 (one frame behind). The worker publishes the particles into shared
-memory after each advance; `view()` uploads them into the window's own fields for drawing.
+`RemoteSimulation` stands in for a `Simulation` in the window. The worker takes calls in
+order. The controller's commands (`set_param`, `pour`, `add_particles`, `reset`) are sent
+without waiting, checked here first, so a key never waits for a compile; `free_points` is
+answered here from the last snapshot and the water added since. A frame's `advance(seconds)`
+is pipelined: it takes the last frame's advance if that has finished and starts the next, so
+the worker steps frame k while the window draws frame k - 1 (one frame behind). The worker
+publishes the particles into shared memory after each call; `view()` uploads them into the
+window's own fields when the worker is idle.
 """
 
 import multiprocessing
@@ -18,9 +20,11 @@ from multiprocessing import shared_memory
 
 import numpy as np
 
+from .. import registry
 from ..config import errors
-from ..config.errors import SimulationDiverged, SPHError
+from ..config.errors import ConfigError, SimulationDiverged, SPHError
 from ..simulation import ParticleView
+from ..simulation.pouring import free_points
 
 # what an advance reports back, besides the particles (Simulation's own attributes)
 MIRRORED = ("time", "steps", "dt", "binding_limit", "particle_count", "max_speed")
@@ -144,7 +148,8 @@ class RemoteSimulation:
         size = max(1, self.capacity)
         self._fields = {name: ti.Vector.field(2, ti.f32, shape=size) for name in ("x", "v")}
         self._fields.update({name: ti.field(ti.f32, shape=size) for name in ("rho", "p")})
-        self._in_flight = False
+        self._replies = []  # what the worker owes, oldest first: "advance" or "command"
+        self._added = []  # positions added since the last snapshot (the worker's next one has them)
         self.requested_at = -float("inf")  # perf_counter() of the last frame's advance sent
         self._apply(facts)
         self._upload()
@@ -177,7 +182,6 @@ class RemoteSimulation:
         if kind == "diverged":
             message, quantity, time, mirror = payload
             self._apply(mirror)
-            self._upload()
             raise SimulationDiverged(message, quantity, time)
         return self._raise(kind, payload)
 
@@ -191,64 +195,90 @@ class RemoteSimulation:
         )
         self._tunable, self._scales = tuple(mirror["tunable"]), mirror["scales"]
 
-    def _wait_in_flight(self):
-        """Collect the frame's advance still running, if any (its divergence included)."""
-        if self._in_flight:
-            self._in_flight = False
-            self._settle(*self._receive())
-            self._upload()
+    def _take(self, block):
+        """Take the answers that have come (all that are owed, with `block`), oldest first,
+        and the particles they left; returns (the last one's result, the simulated seconds
+        the advances among them covered)."""
+        result, advanced = None, 0.0
+        try:
+            while self._replies and (block or self._connection.poll()):
+                kind, before = self._replies.pop(0), self.time
+                result = self._settle(*self._receive())
+                if kind == "advance":
+                    advanced += self.time - before
+        finally:
+            if not self._replies:  # the shared block is the worker's latest, and it is idle
+                self._upload()
+                self._added = []
+        return result, advanced
+
+    def _post(self, name, *args, kind="command"):
+        """Send a call without waiting: the worker takes calls in order."""
+        self._connection.send((name, args))
+        self._replies.append(kind)
 
     def _call(self, name, *args):
-        """A call answered in order, after the advance in flight."""
-        self._wait_in_flight()
-        self._connection.send((name, args))
-        result = self._settle(*self._receive())
-        self._upload()
-        return result
+        """A call whose answer the caller needs: waits for everything owed before it."""
+        self._post(name, *args)
+        return self._take(block=True)[0]
 
     # --- time -----------------------------------------------------------------------------
     def advance(self, seconds, max_steps=None):
-        """With `max_steps`, as Simulation.advance. Without (a window frame): collect the last
-        frame's advance if it has finished and start one of `seconds`; return the simulated
-        seconds collected (0 while the worker is still busy, compiling for example)."""
+        """With `max_steps`, as Simulation.advance. Without (a window frame): take what the
+        worker has finished and, where no advance is owed any more, start one of `seconds`;
+        return the simulated seconds taken (0 while the worker is busy, compiling say)."""
         if max_steps is not None:
-            start = self.time
-            self._call("advance", seconds, max_steps)
-            return self.time - start
-        start = self.time
-        if self._in_flight:
-            if not self._connection.poll():
-                return 0.0
-            self._wait_in_flight()
-        self._connection.send(("advance", (seconds,)))
-        self._in_flight, self.requested_at = True, time.perf_counter()
-        return self.time - start
+            self._post("advance", seconds, max_steps, kind="advance")
+            return self._take(block=True)[1]
+        advanced = self._take(block=False)[1]
+        if "advance" not in self._replies:
+            self._post("advance", seconds, kind="advance")
+            self.requested_at = time.perf_counter()
+        return advanced
 
     @property
     def busy(self):
-        """Whether an advance is running in the worker now."""
-        return self._in_flight and not self._connection.poll()
+        """Whether the worker still owes the answer to an advance (none has come yet)."""
+        return "advance" in self._replies and not self._connection.poll()
 
     def step(self, count=1):
         start = self.time
         self._call("step", count)
         return self.time - start
 
-    # --- commands ---------------------------------------------------------------------
+    # --- commands: sent without waiting, checked here first ----------------------------
     def set_param(self, name, value):
-        self._call("set_param", name, value)
+        """As Simulation.set_param; checked here, so that a bad value is refused at once."""
+        value = registry.PARAMETERS.coerce(name, value)
+        if name in registry.PARAMETERS.layout_names() and value != self.params[name]:
+            raise ConfigError(
+                f"{name} changes the particle layout: build a new Simulation to change it"
+            )
+        self.params = {**self.params, name: value}  # shown at once; the worker's comes after
+        self._post("set_param", name, value)
 
     def pour(self, on):
-        self._call("pour", on)
+        self._pouring = bool(on)
+        self._post("pour", bool(on))
 
     def add_particles(self, x, v=None):
-        return self._call("add_particles", np.asarray(x), None if v is None else np.asarray(v))
+        """Adds as many as the capacity holds (counted here, with those still on their way)."""
+        x = np.asarray(x, np.float64).reshape(-1, 2)
+        owed = sum(len(a) for a in self._added)
+        fitted = max(0, min(len(x), self.capacity - self.particle_count - owed))
+        if fitted:
+            self._added.append(x[:fitted])
+            self._post("add_particles", x[:fitted], None if v is None else np.asarray(v))
+        return fitted
 
     def free_points(self, points, clearance=0.99):
-        return self._call("free_points", np.asarray(points), clearance)
+        """As Simulation.free_points, from the last snapshot and the particles added since."""
+        x = np.concatenate([self._arrays["x"][: self.particle_count], *self._added])
+        return free_points(points, x, self.scene, self.spacing, clearance)
 
     def reset(self):
-        self._call("reset")
+        self._added = []
+        self._post("reset")
 
     def coefficients(self):
         return self._call("coefficients")
@@ -264,6 +294,7 @@ class RemoteSimulation:
         return self._tunable
 
     def _upload(self):
+        """The worker's latest particles into this process's fields (for drawing)."""
         for name, field in self._fields.items():
             field.from_numpy(self._arrays[name])
 
@@ -273,11 +304,11 @@ class RemoteSimulation:
 
     # --- the end ----------------------------------------------------------------------
     def close(self):
-        """End the worker (waits for an advance in flight first)."""
+        """End the worker (after what it owes)."""
         if self._process is None:
             return
         try:
-            if self._in_flight and self._process.is_alive():
+            if self._replies and self._process.is_alive():
                 self._connection.poll(30.0)
             self._connection.send(("stop", ()))
         except (OSError, ValueError):

@@ -28,6 +28,7 @@ def settle(remote):
 def test_the_worker_takes_the_same_steps_as_a_simulation_here(remote):
     local = Simulation(SCENE, arch="cpu")
     remote.reset()
+    remote.coefficients()
     for _ in range(4):
         local.advance(1 / 30)
         settle(remote)
@@ -42,6 +43,7 @@ def test_the_worker_takes_the_same_steps_as_a_simulation_here(remote):
 
 def test_a_frame_advance_returns_at_once_and_is_collected_later(remote):
     remote.reset()
+    remote.coefficients()  # the reset done
     assert remote.advance(1 / 30) == 0.0  # started, nothing collected yet
     settle(remote)
     assert remote.advance(1 / 30) == pytest.approx(1 / 30)  # the first, collected
@@ -49,7 +51,7 @@ def test_a_frame_advance_returns_at_once_and_is_collected_later(remote):
     assert remote.time == pytest.approx(2 / 30)
 
 
-def test_commands_reach_the_worker_and_its_errors_come_back(remote):
+def test_commands_reach_the_worker_and_bad_ones_are_refused_at_once(remote):
     remote.reset()
     remote.set_param("viscosity", 2e-3)
     assert remote.params["viscosity"] == 2e-3
@@ -57,9 +59,11 @@ def test_commands_reach_the_worker_and_its_errors_come_back(remote):
     with pytest.raises(ConfigError, match="viscosity = -1.0 is out of range"):
         remote.set_param("viscosity", -1.0)
     before = remote.particle_count
-    assert remote.add_particles([[0.05, 0.35], [0.06, 0.35]]) == 2
-    assert remote.particle_count == before + 2
+    assert remote.add_particles([[0.05, 0.35], [0.06, 0.35]]) == 2  # counted here, sent
     assert len(remote.free_points([[0.05, 0.35], [0.5, 0.35]])) == 1  # the first is taken now
+    remote.coefficients()  # a call answered: everything sent before it is done
+    assert remote.particle_count == before + 2
+    assert len(remote.free_points([[0.05, 0.35], [0.5, 0.35]])) == 1  # and in the snapshot
     remote.set_param("viscosity", 1e-3)
 
 
@@ -72,6 +76,7 @@ def test_a_divergence_in_the_worker_reaches_the_window(remote):
             remote.advance(1 / 30)
     remote.set_param("time_step", 0.0)
     remote.reset()
+    remote.coefficients()
     assert remote.time == 0.0
 
 
