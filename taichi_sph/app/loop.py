@@ -145,6 +145,7 @@ def run(sim, renderer, title, window=None, size=None):
     # a worker steps while this process draws: each frame starts an advance of the wall time
     # since the last one began, and draws what the worker last finished
     pipelined = isinstance(sim, RemoteSimulation)
+    waiting = pipelined  # for the worker's first advance (its compile): no stats lines till then
     help_lines = [f"{' / '.join(keys)}: {text}" for keys, text in help_rows()]
     status = 0
     try:
@@ -177,7 +178,10 @@ def run(sim, renderer, title, window=None, size=None):
                      "draw": drawn - stepped, "show": shown - drawn}  # fmt: skip
             for span in (interval, whole):
                 span.add(steps, simulated, parts)
-            if interval.wall() >= STATS_INTERVAL:
+            if waiting and simulated > 0.0:
+                print(f"first steps after {whole.wall():.1f} s (compiling)", flush=True)
+                waiting, interval = False, Span()
+            if not waiting and interval.wall() >= STATS_INTERVAL:
                 print(f"stats: {interval.line(sim.particle_count)}", flush=True)
                 interval = Span()
     except KeyboardInterrupt:

@@ -19,14 +19,16 @@ import traceback
 from multiprocessing import shared_memory
 
 import numpy as np
+import taichi as ti
 
 from .. import registry
-from ..config import errors
+from ..config import errors, runtime
 from ..config.errors import ConfigError, SimulationDiverged, SPHError
 from ..simulation import ParticleView
 from ..simulation.pouring import free_points
 
 # what an advance reports back, besides the particles (Simulation's own attributes)
+FIELDS = ("x", "v", "rho", "p")  # the particles' arrays in the shared block, in its order
 MIRRORED = ("time", "steps", "dt", "binding_limit", "particle_count", "max_speed")
 STARTUP_SECONDS = 600.0  # the worker builds its Simulation (compiles) before it answers
 
@@ -38,8 +40,7 @@ class WorkerError(SPHError):
 def _arrays(memory, capacity):
     """x (capacity, 2), v (capacity, 2), rho, p (capacity,) f32 views of the shared block."""
     views, offset = {}, 0
-    for name, shape in (("x", (capacity, 2)), ("v", (capacity, 2)), ("rho", (capacity,)),
-                        ("p", (capacity,))):  # fmt: skip
+    for name, shape in zip(FIELDS, ((capacity, 2), (capacity, 2), (capacity,), (capacity,))):
         size = int(np.prod(shape)) * 4
         views[name] = np.ndarray(shape, np.float32, buffer=memory.buf, offset=offset)
         offset += size
@@ -109,11 +110,30 @@ def _mirror(sim):
 
 
 def _publish(sim, arrays):
-    """The live particles as drawing reads them (`Simulation.view`)."""
+    """The live particles as drawing reads them (`Simulation.view`), in one pass (four
+    to_numpy calls took 2.3 ms a frame at 1,500 particles, a tenth of the worker's time)."""
     view = sim.view()
-    n = view.count
-    for name in ("x", "v", "rho", "p"):
-        arrays[name][:n] = getattr(view, name).to_numpy()[:n]
+    _copy_out(view.count, view.x, view.v, view.rho, view.p, *(arrays[k] for k in FIELDS))
+
+
+@ti.kernel
+def _copy_out(n: ti.i32, x: ti.template(), v: ti.template(), rho: ti.template(),
+              p: ti.template(), x_out: ti.types.ndarray(), v_out: ti.types.ndarray(),
+              rho_out: ti.types.ndarray(), p_out: ti.types.ndarray()):  # fmt: skip
+    for i in range(n):
+        for d in ti.static(range(2)):
+            x_out[i, d], v_out[i, d] = x[i][d], v[i][d]
+        rho_out[i], p_out[i] = rho[i], p[i]
+
+
+@ti.kernel
+def _copy_in(n: ti.i32, x_in: ti.types.ndarray(), v_in: ti.types.ndarray(),
+             rho_in: ti.types.ndarray(), p_in: ti.types.ndarray(), x: ti.template(),
+             v: ti.template(), rho: ti.template(), p: ti.template()):  # fmt: skip
+    for i in range(n):
+        x[i] = ti.Vector([x_in[i, 0], x_in[i, 1]])
+        v[i] = ti.Vector([v_in[i, 0], v_in[i, 1]])
+        rho[i], p[i] = rho_in[i], p_in[i]
 
 
 class RemoteSimulation:
@@ -121,10 +141,6 @@ class RemoteSimulation:
     makes. Close it (`close`, or a `with` block) to end the worker."""
 
     def __init__(self, scene, arch=None):
-        import taichi as ti
-
-        from ..config import runtime
-
         runtime.init(arch)  # the window's own Taichi, for drawing
         context = multiprocessing.get_context("spawn")  # a fresh interpreter: its own Taichi
         self._connection, child = context.Pipe()
@@ -150,7 +166,7 @@ class RemoteSimulation:
         self._fields.update({name: ti.field(ti.f32, shape=size) for name in ("rho", "p")})
         self._replies = []  # what the worker owes, oldest first: "advance" or "command"
         self._added = []  # positions added since the last snapshot (the worker's next one has them)
-        self.requested_at = -float("inf")  # perf_counter() of the last frame's advance sent
+        self.requested_at = -float("inf")  # perf_counter() up to which advances cover wall time
         self._apply(facts)
         self._upload()
 
@@ -233,7 +249,11 @@ class RemoteSimulation:
         advanced = self._take(block=False)[1]
         if "advance" not in self._replies:
             self._post("advance", seconds, kind="advance")
-            self.requested_at = time.perf_counter()
+            # the wall time the advance covers runs from where the last one's ended, not from
+            # now (the frame's upload since would be lost: 3 % of real time, measured), and
+            # no debt beyond one advance is kept (after a compile, no fast-forward)
+            now = time.perf_counter()
+            self.requested_at = min(now, max(self.requested_at + seconds, now - seconds))
         return advanced
 
     @property
@@ -295,8 +315,8 @@ class RemoteSimulation:
 
     def _upload(self):
         """The worker's latest particles into this process's fields (for drawing)."""
-        for name, field in self._fields.items():
-            field.from_numpy(self._arrays[name])
+        arrays, fields = (tuple(d[k] for k in FIELDS) for d in (self._arrays, self._fields))
+        _copy_in(self.particle_count, *arrays, *fields)
 
     def view(self):
         f = self._fields

@@ -5,6 +5,7 @@ there is no display."""
 import ctypes.util
 import os
 import queue
+import re
 import shutil
 import subprocess
 import sys
@@ -150,6 +151,10 @@ def test_window_draws_water_takes_keys_and_quits(
         while water_pixels(app.screenshot(tmp_path / "screen.png")) < 500:
             assert time.monotonic() < end, "no water on the screen"
             time.sleep(0.5)
+        # the stats lines start with the worker's first steps, not the window
+        assert re.fullmatch(
+            r"first steps after \d+\.\d s \(compiling\)", app.wait_for("first steps")
+        )
         app.press(key)
         app.wait_for(reply)
         app.press(quit_key)
