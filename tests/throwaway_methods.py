@@ -44,7 +44,7 @@ class SurfaceTension_ShortCohesion(SurfaceTension):
         super().calibrate(params)
         ctx = self.context
         factor = cohesion_line_tension_factor(reference.quartic, ctx.spacing, ctx.support_radius)
-        self.c.cohesion[None] = params["sigma"] / (ctx.mass / ctx.spacing**2 * factor)
+        self.c.cohesion[None] = params["sigma"] / (ctx.kernel_mass / ctx.spacing**2 * factor)
 
     @ti.func
     def pair(self, i, j, x_ij, r2, r):

@@ -5,6 +5,16 @@ BoundaryModel_Akinci2012. Used by DFSPH, whose pressure is the solve's unknown: 
 the solve's matrix through the summed wall gradient, so the bottom row's own density
 constraint holds the column up.
 
+Departure from SPlisHSPlasH (and Akinci's eq. 10), which push with p~_i V_b grad W_ib, once:
+here the wall pair takes Monaghan's symmetric form with the mirrored pressure, m_b (p_i / rho_i^2
++ p_b / rho_b^2) = 2 p~_i V_b, as a fluid pair of equal pressures does. With the factor 1 a
+uniform pressure pushes a particle next to a wall into it (the fluid's pairs push it by
+2 p~ |sum_j V grad W_ij| against the wall's p~ |sum_b V_b grad W_ib|, the two sums equal and
+opposite on a full support), the bottom row sinks towards the floor and carries the column:
+measured on a 0.4 m x 0.2 m tank at 6.3 mm, the time-averaged pressure's RMS error fell from
+15 % to {RMS_AFTER} of rho0 g H (docs/walls.md). The solve's diagonal is re-derived to match
+(`diagonal`).
+
 Each wall particle's volume is Akinci's V_b = 1 / sum_b' W_bb' over its wall neighbours: the
 band of wall particles (sampling.py) covers a full support on a square lattice, so the sum is
 that lattice's, and V_b is its cell over the lattice sum of the cubic spline, the kernel of the
@@ -15,6 +25,8 @@ of density but u_i . sum_b V_b grad W_ib.
 import taichi as ti
 
 from ..core import reference
+
+MIRROR = 2.0  # the wall pair's p~_i + p~_b with p_b = p_i (the module's docstring)
 
 
 @ti.data_oriented
@@ -28,7 +40,7 @@ class BoundaryModel_Akinci2012:
         spacing, support = context.spacing, context.support_radius
         # V_b per kg of wall mass: its cell (mass_b / m of spacing^2) over the square lattice's sum
         self.volume_per_mass = 1.0 / (
-            context.mass * reference.lattice_sum(reference.cubic, spacing, support, "square")
+            context.kernel_mass * reference.lattice_sum(reference.cubic, spacing, support, "square")
         )
         self.gradient = ti.Vector.field(2, ti.f32, shape=max(1, context.fluid.capacity))
 
@@ -57,9 +69,31 @@ class BoundaryModel_Akinci2012:
 
     @ti.func
     def pressure_acceleration(self, i, p_i):
-        """-p~_i sum_b V_b grad W_ib: the mirrored pressure (p_b = p_i) of the walls on i, for
-        the unknown p~ = rho0 p / rho^2 of the solve."""
-        return -p_i * self.gradient[i]
+        """-2 p~_i sum_b V_b grad W_ib: the mirrored pressure (p_b = p_i) of the walls on i in
+        the symmetric form, for the unknown p~ = rho0 p / rho^2 of the solve."""
+        return -MIRROR * p_i * self.gradient[i]
+
+    @ti.func
+    def pair_pressure_acceleration(self, i, b, p_i):
+        """-2 p~_i V_b grad W_ib: wall particle b's share of `pressure_acceleration` (0 past the
+        support)."""
+        ctx = self.context
+        a = ti.Vector([0.0, 0.0])
+        x_ib = ctx.fluid.x[i] - ctx.boundary.x[b]
+        r2 = x_ib.dot(x_ib)
+        if r2 < ctx.kernels.support2:
+            volume = self.volume_per_mass * ctx.boundary.mass[b]
+            a = -MIRROR * p_i * volume * ctx.kernels.cubic_gradient_factor(ti.sqrt(r2)) * x_ib
+        return a
+
+    @ti.func
+    def diagonal(self, i, gradient, pair_squares):
+        """The solve's diagonal, -dt^2 d(rho_i / rho0)/d p~_i, over dt^2: (sum_j V grad W_ij +
+        2 sum_b V_b grad W_ib) . (sum_j V grad W_ij + sum_b V_b grad W_ib) + sum_j |V grad
+        W_ij|^2, with `gradient` the fluid's and walls' sum and `pair_squares` the last (B&K
+        2017 eq. 11 is the factor-1 case, |gradient|^2 + pair_squares)."""
+        wall = self.gradient[i]
+        return (gradient + (MIRROR - 1.0) * wall).dot(gradient) + pair_squares
 
     @ti.func
     def density_rate(self, i, u_i):

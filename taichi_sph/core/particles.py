@@ -113,16 +113,19 @@ class FluidParticles:
 
 @ti.data_oriented
 class BoundaryParticles:
-    """Static wall particles (boundary/sampling.py), each with the mass of the fluid it
-    stands in for; a boundary method gives them their pressure."""
+    """Static wall particles (boundary/sampling.py), each with the kernel mass of the fluid it
+    stands in for and the index of the solid it belongs to; a boundary method gives them their
+    pressure."""
 
-    def __init__(self, positions, masses):
+    def __init__(self, positions, masses, solids):
         self.count = len(positions)
         size = max(1, self.count)
         self.x = ti.Vector.field(2, ti.f32, shape=size)
         self.mass = ti.field(ti.f32, shape=size)
+        self.solid = ti.field(ti.i32, shape=size)
         self.positions = np.asarray(positions, np.float32)
         self.masses = np.asarray(masses, np.float32)
+        self.solids = np.asarray(solids, np.int32)
 
     def sort_into(self, grid):
         """Bin once into `grid` and store the particles in its cell order."""
@@ -132,7 +135,8 @@ class BoundaryParticles:
         raw.from_numpy(self.positions)
         grid.bin(raw, self.count)
         order = grid.destination.to_numpy()[: self.count]
-        x, m = np.empty_like(self.positions), np.empty_like(self.masses)
-        x[order], m[order] = self.positions, self.masses
+        x, m, solid = (np.empty_like(a) for a in (self.positions, self.masses, self.solids))
+        x[order], m[order], solid[order] = self.positions, self.masses, self.solids
         self.x.from_numpy(x)
         self.mass.from_numpy(m)
+        self.solid.from_numpy(solid)

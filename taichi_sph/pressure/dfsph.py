@@ -315,8 +315,8 @@ class TimeStepDFSPH(PressureSolver):
     @ti.func
     def densities(self, n, dt):
         """rho_i = rho0 (sum_j V W_ij + sum_b V_b W_ib) (eq. 5 with Akinci's wall volumes) and the
-        DFSPH factor 1 / (|sum_j V grad W_ij + sum_b V_b grad W_ib|^2 + sum_j |V grad W_ij|^2)
-        (B&K 2017 eq. 11; walls in the first sum only, as SPlisHSPlasH), with the pressure
+        DFSPH factor, one over the solve's diagonal (B&K 2017 eq. 11 with the walls' symmetric
+        pair: BoundaryModel_Akinci2012.diagonal), with the pressure
         gradient's lattice correction, which the solve's pressure forces carry. Stores the
         pairs within the support with their V grad W, and the summed wall gradient."""
         ctx = self.context
@@ -330,7 +330,7 @@ class TimeStepDFSPH(PressureSolver):
                 gradient += self.pair_gradient[i, m]
             ratio = acc[0] + walls[0]
             ctx.fluid.rho[i] = ctx.physics.rest_density[None] * ratio
-            denominator = gradient.dot(gradient) + acc[1]
+            denominator = self.walls.diagonal(i, gradient, acc[1])
             self.factor[i] = ti.select(
                 denominator > FACTOR_EPSILON, 1.0 / (self.gradient_correction * denominator), 0.0
             )
@@ -501,8 +501,9 @@ class TimeStepDFSPH(PressureSolver):
 
     @ti.func
     def _pressure_acceleration(self, i):
-        """a_i = -sum_j V (p~_i + p~_j) grad W_ij - p~_i sum_b V_b grad W_ib (Monaghan's symmetric
-        form, m_j (p_i / rho_i^2 + p_j / rho_j^2); mirrored at the walls), lattice-corrected."""
+        """a_i = -sum_j V (p~_i + p~_j) grad W_ij - 2 p~_i sum_b V_b grad W_ib (Monaghan's
+        symmetric form, m_j (p_i / rho_i^2 + p_j / rho_j^2); mirrored at the walls),
+        lattice-corrected."""
         p_i = self.p_rho2[i]
         a = self.walls.pressure_acceleration(i, p_i)
         for m in range(self.pair_count[i]):
@@ -542,6 +543,23 @@ class TimeStepDFSPH(PressureSolver):
                 a += forces.wall_pair(i, b, x_ib, r2, ti.sqrt(r2), ctx.physics.rest_density[None])
 
         return pair
+
+    @ti.func
+    def wall_acceleration(self, i, b, dt, forces: ti.template()):
+        """Wall particle b on fluid i (0 past the support) over the last step, of `dt`: its
+        share of the walls' pressure term under both solves' p~ (the divergence solve's is its
+        impulse p~ dt, kept for the warm start, over dt), lattice-corrected, and the active
+        forces' wall terms (for boundary/loads.py)."""
+        ctx = self.context
+        p_i = self.p_rho2[i]
+        if self.divergence.limit[None] > 0 and dt > 0.0:
+            p_i += self.warm_v_next[i] / dt
+        a = self.gradient_correction * self.walls.pair_pressure_acceleration(i, b, p_i)
+        x_ib = ctx.fluid.x[i] - ctx.boundary.x[b]
+        r2 = x_ib.dot(x_ib)
+        if r2 < ctx.kernels.support2:
+            a += forces.wall_pair(i, b, x_ib, r2, ti.sqrt(r2), ctx.physics.rest_density[None])
+        return a
 
     # --- reports -------------------------------------------------------------------------------
     @ti.func

@@ -90,7 +90,7 @@ class TimeStepWCSPH(PressureSolver):
         super().__init__(context)
         self.c = Coefficients("stiffness", "sound_speed", "artificial_viscosity")
         self.walls = BoundaryPressure_Adami2012(context)
-        volume = context.mass / context.rest_density
+        volume = context.kernel_mass / context.rest_density
         normalisation = reference.gradient_normalisation(
             reference.spiky_gradient,
             context.spacing,
@@ -160,7 +160,9 @@ class TimeStepWCSPH(PressureSolver):
     def _fluid_density(self, i, j, rho: ti.template()):
         ctx = self.context
         x_ij = ctx.fluid.x[i] - ctx.fluid.x[j]
-        rho += ctx.mass * ctx.kernels.spiky(ti.sqrt(x_ij.dot(x_ij)))  # 0 for the skin's entries
+        rho += ctx.kernel_mass * ctx.kernels.spiky(
+            ti.sqrt(x_ij.dot(x_ij))
+        )  # 0 for the skin's entries
 
     @ti.func
     def _wall_density(self, i, b, rho: ti.template()):
@@ -225,31 +227,39 @@ class TimeStepWCSPH(PressureSolver):
             pressure += self._artificial_viscosity(x_ij, r2, fluid.v[i] - fluid.v[j], rho_i + rho_j)
             # the lattice gradient correction applies to the whole gradient term, Pi included
             gradient = kernels.spiky_gradient_factor(r)
-            along = -self.gradient_correction * ctx.mass * pressure * gradient
+            along = -self.gradient_correction * ctx.kernel_mass * pressure * gradient
             a += along * x_ij + forces.pair(i, j, x_ij, r2, r)
 
         return pair
 
     def _wall_pair(self, forces):
-        """Wall particle b on fluid i: its extrapolated pressure in the symmetric form, and the
-        active forces' wall terms."""
-        ctx = self.context
-        fluid, kernels, walls = ctx.fluid, ctx.kernels, self.walls
+        """The force pass's wall task: `wall_acceleration`."""
 
         @ti.func
         def pair(i, b, a: ti.template()):
-            x_ib = fluid.x[i] - ctx.boundary.x[b]
-            r2 = x_ib.dot(x_ib)
-            if r2 < kernels.support2:  # a 3 x 3 cell scan: most are out of reach, predictably
-                r = ti.sqrt(r2)
-                rho_i, rho_b = fluid.rho[i], walls.rho[b]
-                pressure = fluid.p[i] / rho_i**2 + walls.p[b] / rho_b**2
-                pressure += self._artificial_viscosity(x_ib, r2, fluid.v[i], rho_i + rho_b)
-                gradient = kernels.spiky_gradient(x_ib, r)
-                a -= self.gradient_correction * ctx.boundary.mass[b] * pressure * gradient
-                a += forces.wall_pair(i, b, x_ib, r2, r, rho_b)
+            a += self.wall_acceleration(i, b, 0.0, forces)
 
         return pair
+
+    @ti.func
+    def wall_acceleration(self, i, b, dt, forces: ti.template()):
+        """Wall particle b on fluid i (0 past the support): its extrapolated pressure in the
+        symmetric form, with the artificial viscosity, and the active forces' wall terms (the
+        same in every step of any dt)."""
+        ctx = self.context
+        fluid, kernels, walls = ctx.fluid, ctx.kernels, self.walls
+        a = ti.Vector([0.0, 0.0])
+        x_ib = fluid.x[i] - ctx.boundary.x[b]
+        r2 = x_ib.dot(x_ib)
+        if r2 < kernels.support2:  # a 3 x 3 cell scan: most are out of reach, predictably
+            r = ti.sqrt(r2)
+            rho_i, rho_b = fluid.rho[i], walls.rho[b]
+            pressure = fluid.p[i] / rho_i**2 + walls.p[b] / rho_b**2
+            pressure += self._artificial_viscosity(x_ib, r2, fluid.v[i], rho_i + rho_b)
+            gradient = kernels.spiky_gradient(x_ib, r)
+            a -= self.gradient_correction * ctx.boundary.mass[b] * pressure * gradient
+            a += forces.wall_pair(i, b, x_ib, r2, r, rho_b)
+        return a
 
     @ti.func
     def _artificial_viscosity(self, x_ij, r2, v_ij, rho_sum):

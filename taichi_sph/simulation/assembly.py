@@ -25,7 +25,7 @@ LIST_ROOM = 2.0
 def build_context(scene, params, layout):
     """The particle sets, grids, lists and wall guard of `layout`: what every pass shares."""
     spacing, support = layout.spacing, layout.support_radius
-    walls_x, walls_volume = sample_boundaries(
+    walls_x, walls_volume, walls_solid = sample_boundaries(
         scene.domain, scene.walls, scene.solids, spacing, support
     )
     band = wall_band(spacing, support) if scene.walls else 0.0
@@ -34,7 +34,9 @@ def build_context(scene, params, layout):
     solver = registry.PRESSURE_SOLVERS[params["pressure_solver"]].method
     skin = solver.LIST_SKIN * support
     fluid = FluidParticles(layout.capacity)
-    boundary = BoundaryParticles(walls_x, walls_volume * layout.mass / spacing**2)
+    boundary = BoundaryParticles(
+        walls_x, walls_volume * layout.kernel_mass / spacing**2, walls_solid
+    )
     serial = runtime.on_cpu()
     fluid_grid = NeighbourGrid((0.0, 0.0), (w, h), support + skin, layout.capacity, serial)
     boundary_grid = NeighbourGrid(
@@ -48,6 +50,7 @@ def build_context(scene, params, layout):
         spacing=spacing,
         support_radius=support,
         mass=layout.mass,
+        kernel_mass=layout.kernel_mass,
         rest_density=params["rest_density"],
         fluid=fluid,
         boundary=boundary,

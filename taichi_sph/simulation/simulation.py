@@ -18,6 +18,8 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from .. import registry
+from ..boundary.loads import WallLoads
+from ..boundary.sampling import solid_names
 from ..config import runtime
 from ..config.errors import ConfigError, SimulationDiverged
 from ..config.params import CORE
@@ -73,6 +75,7 @@ class Simulation:
         self.layout = Layout.of(scene, self.params)
         self._context = build_context(scene, self.params, self.layout)
         self._methods = Methods(self._context)
+        self._loads = WallLoads(self._context, solid_names(scene.walls, scene.solids))
         self.reset()
 
     @classmethod
@@ -95,7 +98,7 @@ class Simulation:
 
     @property
     def mass(self):
-        """kg per particle (per m of depth)."""
+        """kg per particle (per m of depth): rho0 times its share of the water's area."""
         return self.layout.mass
 
     @property
@@ -334,6 +337,14 @@ class Simulation:
     @property
     def particle_count(self):
         return self._context.fluid.count
+
+    def wall_forces(self):
+        """The water's force on each solid now, {name: (Fx, Fy)} in N per m of depth, in scene
+        order: "floor", "left wall", "right wall", "ceiling" where the domain is walled, then
+        "solid 1", "solid 2"... as the scene lists them (boundary/loads.py): pressure and
+        friction, from the last step's pressures."""
+        forces = self._methods.forces(self.params)
+        return self._loads.forces(self._context.fluid.count, self.dt, self._solver, forces)
 
     def state(self):
         """NumPy arrays of the fluid particles in id order: x (N, 2) m, v (N, 2) m/s,

@@ -32,6 +32,28 @@ def hydrostatic_error(x, p, rest_density, gravity, surface_height, margin):
     )
 
 
+def pressure_by_region(x, p, rest_density, gravity, surface_height, width, spacing):
+    """Relative errors of p against rho0 g (H - y) over every particle deeper than 3 spacings,
+    walls and corners included, normalised by rho0 g H: {"rms", "worst" (signed), "floor_mean"
+    and "floor_rms" (the 2 rows on the floor), "sides_rms" (the 2 columns at each side wall,
+    off the floor rows), "rest_rms"}."""
+    y = x[:, 1]
+    deep = y < surface_height - 3 * spacing
+    e = (p - rest_density * gravity * (surface_height - y)) / (
+        rest_density * gravity * surface_height
+    )
+    floor = deep & (y < 2 * spacing)
+    sides = deep & ~floor & ((x[:, 0] < 2 * spacing) | (x[:, 0] > width - 2 * spacing))
+    rest = deep & ~floor & ~sides
+
+    def rms(mask):
+        return float(np.sqrt(np.mean(e[mask] ** 2))) if mask.any() else 0.0
+
+    worst = e[deep][np.argmax(np.abs(e[deep]))] if deep.any() else 0.0
+    return {"rms": rms(deep), "worst": float(worst), "floor_mean": float(e[floor].mean()),
+            "floor_rms": rms(floor), "sides_rms": rms(sides), "rest_rms": rms(rest)}  # fmt: skip
+
+
 def density_error(rho, rest_density):
     """(mean, max) of |rho - rho0| / rho0."""
     e = np.abs(np.asarray(rho) - rest_density) / rest_density

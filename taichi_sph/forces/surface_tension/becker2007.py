@@ -99,7 +99,9 @@ class SurfaceTension_Becker2007(SurfaceTension):
         factor = cohesion_line_tension_factor(
             KERNELS[self.kernel], ctx.spacing, self.kernels.support
         )
-        kirkwood_buff = params["sigma"] / (ctx.mass / ctx.spacing**2 * factor)  # n m = m / dx^2
+        kirkwood_buff = params["sigma"] / (
+            ctx.kernel_mass / ctx.spacing**2 * factor
+        )  # n m = m / dx^2
         self.c.cohesion[None] = kirkwood_buff / DELIVERED_PER_SIGMA[self.kernel]
 
     @ti.func

@@ -100,7 +100,7 @@ class SurfaceTension_Brackbill1992(SurfaceTension):
         """The colour field, then each particle's surface acceleration; "csf" then removes
         their net force (see `_balance`)."""
         self.colour.compute(
-            self.context.mass, self.c.normal_threshold[None], n, self.curvature == "csf"
+            self.context.kernel_mass, self.c.normal_threshold[None], n, self.curvature == "csf"
         )
         for i in range(n):
             self.accel[i] = self._surface_acceleration(i)

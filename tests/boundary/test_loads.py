@@ -1,0 +1,84 @@
+"""The water's force on the solids (Simulation.wall_forces) and the pressure next to the walls,
+in a tank at rest: 0.4 m x 0.2 m of water at 6.3 mm (1,989 particles), each solver's walls."""
+
+import numpy as np
+import pytest
+
+from taichi_sph import Simulation
+from taichi_sph.config.scene import Scene
+from taichi_sph.tools.metrics import pressure_by_region
+
+WIDTH, DEPTH, RHO0, G = 0.4, 0.2, 1000.0, 9.81
+
+
+def tank(solver):
+    scene = Scene.from_dict({
+        "domain": {"size": [WIDTH, DEPTH + 0.1], "walls": True},
+        "fluid": [{"min": [0.0, 0.0], "max": [WIDTH, DEPTH]}],
+        "params": {"particles": 2000, "surface_tension": "none", "viscosity": 1e-3,
+                   "pressure_solver": solver},
+    })  # fmt: skip
+    return Simulation(scene, arch="cpu")
+
+
+@pytest.fixture(scope="module", params=["dfsph", "wcsph"])
+def settled(request):
+    """After 1 s of settling, 0.3 s of it: the mean pressure, the mean per-step pressure error
+    (instantaneous) and the wall forces averaged over its steps."""
+    sim = tank(request.param)
+    sim.advance(1.0)
+    stride = 1 if request.param == "dfsph" else 20
+    pressures, instantaneous, forces = [], [], []
+    start = sim.time
+    for frame in range(15):
+        while sim.time < start + (frame + 1) * 0.02 - 1e-9:
+            sim.step(stride)
+            forces.append(sim.wall_forces())
+        s = sim.state()
+        pressures.append(s["p"])
+        errors = pressure_by_region(s["x"], s["p"], RHO0, G, DEPTH, WIDTH, sim.spacing)
+        instantaneous.append(errors["rms"])
+    mean = {name: np.mean([f[name] for f in forces], axis=0) for name in forces[0]}
+    errors = pressure_by_region(
+        s["x"], np.mean(pressures, axis=0), RHO0, G, DEPTH, WIDTH, sim.spacing
+    )
+    return request.param, sim, mean, errors, float(np.mean(instantaneous))
+
+
+def test_the_floor_carries_the_weight_of_the_water(settled):
+    """Vertical force on the floor = rho0 g times the water's area, within 1 % (measured
+    -0.2 % DFSPH, +0.5 % WCSPH): the particles weigh what the water does."""
+    _, sim, forces, _, _ = settled
+    weight = RHO0 * G * WIDTH * DEPTH
+    assert sim.particle_count * sim.mass == pytest.approx(RHO0 * WIDTH * DEPTH, rel=1e-6)
+    assert -forces["floor"][1] == pytest.approx(weight, rel=0.01)
+    assert abs(forces["floor"][0]) < 0.01 * weight and forces["ceiling"] == pytest.approx((0, 0))
+
+
+def test_each_side_wall_takes_the_hydrostatic_push(settled):
+    """Horizontal force on each side wall = rho0 g H^2 / 2, within 2 %, outwards."""
+    _, _, forces, _, _ = settled
+    push = RHO0 * G * DEPTH**2 / 2
+    assert -forces["left wall"][0] == pytest.approx(push, rel=0.02)
+    assert forces["right wall"][0] == pytest.approx(push, rel=0.02)
+
+
+def test_the_pressure_is_hydrostatic_up_to_the_walls(settled):
+    """Time-averaged pressure against rho0 g (H - y) over every particle deeper than 3
+    spacings, walls and corners included (measured, DFSPH: RMS 2.5-2.7 %, the floor rows'
+    mean -0.7 to 0 %; with SPlisHSPlasH's factor-1 wall term 14.6 % and +22 %; WCSPH: 2.5 %
+    and +0.2 %); DFSPH's instantaneous RMS 2.9-3.1 % (14.6 % before)."""
+    solver, _, _, errors, instantaneous = settled
+    assert errors["rms"] < 0.04
+    assert abs(errors["floor_mean"]) < 0.03
+    assert errors["sides_rms"] < 0.08
+    if solver == "dfsph":
+        assert instantaneous < 0.045
+
+
+def test_the_forces_are_named_in_scene_order():
+    bucket = Simulation.from_scene("bucket", arch="cpu", particles=400)
+    names = ["floor", "left wall", "right wall", "ceiling", "solid 1", "solid 2", "solid 3"]
+    assert list(bucket.wall_forces()) == names
+    bucket.advance(0.02)  # the block is falling: nothing touches a wall yet
+    assert all(f == (0.0, 0.0) for f in bucket.wall_forces().values())
