@@ -10,6 +10,7 @@ import pytest
 from conftest import ROOT
 
 from taichi_sph.config.scene import SCENE_DIR as SCENES
+from taichi_sph.config.scene import Scene
 
 
 def run(*args, cwd=ROOT):
@@ -53,6 +54,11 @@ def test_headless_gif_has_the_frames_and_they_change(tmp_path):
     assert summary.startswith("dam_break: ") and " particles, " in summary and "steps/s" in summary
     data = np.load(dump)
     assert data["x"].shape[0] == 5 and np.allclose(data["time"], [0, 0.05, 0.1, 0.15, 0.2])
+    assert list(data["solids"]) == ["floor", "left wall", "right wall", "ceiling"]
+    assert data["wall_forces"].shape == (5, 4, 2)
+    # the floor holds the falling column up: about its weight, downwards
+    weight = 1000.0 * 9.81 * sum(box.area for box, _ in Scene.load("dam_break").fluid)
+    assert 0.5 * weight < -data["wall_forces"][-1, 0, 1] < 1.5 * weight
 
 
 def test_png_is_one_frame(tmp_path):

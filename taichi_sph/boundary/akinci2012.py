@@ -6,14 +6,22 @@ the solve's matrix through the summed wall gradient, so the bottom row's own den
 constraint holds the column up.
 
 Departure from SPlisHSPlasH (and Akinci's eq. 10), which push with p~_i V_b grad W_ib, once:
-here the wall pair takes Monaghan's symmetric form with the mirrored pressure, m_b (p_i / rho_i^2
-+ p_b / rho_b^2) = 2 p~_i V_b, as a fluid pair of equal pressures does. With the factor 1 a
-uniform pressure pushes a particle next to a wall into it (the fluid's pairs push it by
-2 p~ |sum_j V grad W_ij| against the wall's p~ |sum_b V_b grad W_ib|, the two sums equal and
-opposite on a full support), the bottom row sinks towards the floor and carries the column:
-measured on a 0.4 m x 0.2 m tank at 6.3 mm, the time-averaged pressure's RMS error fell from
-15 % to {RMS_AFTER} of rho0 g H (docs/walls.md). The solve's diagonal is re-derived to match
-(`diagonal`).
+the wall pair's pressure term is `wall_pressure_factor` times that. Factor 2 is Monaghan's
+symmetric form with the mirrored pressure, m_b (p_i / rho_i^2 + p_b / rho_b^2) = 2 p~_i V_b, as
+a fluid pair of equal pressures: a uniform pressure then pushes a particle next to a wall
+neither way. With factor 1 the fluid's pairs push it by 2 p~ |sum_j V grad W_ij| towards the
+wall against the wall's p~ |sum_b V_b grad W_ib| (the two sums equal on a full support), so
+the bottom row sinks towards the floor and carries the column. But with factor 2 nothing
+presses the first layer to the wall's lattice and it slides along it. Measured on a 0.4 m x
+0.2 m tank at rest, 1 s settled then 0.5 s averaged (docs/walls.md), at 1 cm and 6.3 mm:
+factor 1 (the default), pressure RMS 18.8 and 14.6 % of rho0 g H (the floor rows' mean +22 %,
+the bulk's RMS 4.0 and 2.8 %), the fastest particle 0.031 and 0.020 m/s; factor 2, RMS 3.4 and
+2.5 % (floor rows 0 %, bulk 2.7 and 2.4 %), but 0.13 and 0.06 m/s, the first column sliding
+along the side walls. Between them no factor was better on both counts: 1.5 made the bulk
+worse (6.7 and 7.6 %), 1.75 was still with Taichi's optimisations on and boiled (0.57 m/s)
+with them off.
+The solve's diagonal is re-derived for the factor (`diagonal`): doubling without it made the
+tank worse (29 %, the issue's measurement).
 
 Each wall particle's volume is Akinci's V_b = 1 / sum_b' W_bb' over its wall neighbours: the
 band of wall particles (sampling.py) covers a full support on a square lattice, so the sum is
@@ -25,8 +33,7 @@ of density but u_i . sum_b V_b grad W_ib.
 import taichi as ti
 
 from ..core import reference
-
-MIRROR = 2.0  # the wall pair's p~_i + p~_b with p_b = p_i (the module's docstring)
+from ..core.coefficients import Coefficients
 
 
 @ti.data_oriented
@@ -43,6 +50,10 @@ class BoundaryModel_Akinci2012:
             context.kernel_mass * reference.lattice_sum(reference.cubic, spacing, support, "square")
         )
         self.gradient = ti.Vector.field(2, ti.f32, shape=max(1, context.fluid.capacity))
+        self.c = Coefficients("factor")  # the wall pair's pressure factor, 1 to 2
+
+    def calibrate(self, params):
+        self.c.factor[None] = params["wall_pressure_factor"]
 
     @ti.func
     def sums(self, i):
@@ -69,13 +80,14 @@ class BoundaryModel_Akinci2012:
 
     @ti.func
     def pressure_acceleration(self, i, p_i):
-        """-2 p~_i sum_b V_b grad W_ib: the mirrored pressure (p_b = p_i) of the walls on i in
-        the symmetric form, for the unknown p~ = rho0 p / rho^2 of the solve."""
-        return -MIRROR * p_i * self.gradient[i]
+        """-f p~_i sum_b V_b grad W_ib, f = wall_pressure_factor: the mirrored pressure (p_b =
+        p_i) of the walls on i (f = 2 is the symmetric form), for the unknown p~ = rho0 p / rho^2
+        of the solve."""
+        return -self.c.factor[None] * p_i * self.gradient[i]
 
     @ti.func
     def pair_pressure_acceleration(self, i, b, p_i):
-        """-2 p~_i V_b grad W_ib: wall particle b's share of `pressure_acceleration` (0 past the
+        """-f p~_i V_b grad W_ib: wall particle b's share of `pressure_acceleration` (0 past the
         support)."""
         ctx = self.context
         a = ti.Vector([0.0, 0.0])
@@ -83,17 +95,24 @@ class BoundaryModel_Akinci2012:
         r2 = x_ib.dot(x_ib)
         if r2 < ctx.kernels.support2:
             volume = self.volume_per_mass * ctx.boundary.mass[b]
-            a = -MIRROR * p_i * volume * ctx.kernels.cubic_gradient_factor(ti.sqrt(r2)) * x_ib
+            a = (
+                -self.c.factor[None]
+                * p_i
+                * volume
+                * ctx.kernels.cubic_gradient_factor(ti.sqrt(r2))
+                * x_ib
+            )
         return a
 
     @ti.func
     def diagonal(self, i, gradient, pair_squares):
-        """The solve's diagonal, -dt^2 d(rho_i / rho0)/d p~_i, over dt^2: (sum_j V grad W_ij +
+        """The solve's diagonal, -d(rho_i / rho0)/d p~_i over dt^2: (sum_j V grad W_ij +
         2 sum_b V_b grad W_ib) . (sum_j V grad W_ij + sum_b V_b grad W_ib) + sum_j |V grad
-        W_ij|^2, with `gradient` the fluid's and walls' sum and `pair_squares` the last (B&K
-        2017 eq. 11 is the factor-1 case, |gradient|^2 + pair_squares)."""
+        W_ij|^2 for f = 2, (f - 1) times the wall sum in general, with `gradient` the fluid's and
+        walls' sum and `pair_squares` the last (B&K 2017 eq. 11 is f = 1, |gradient|^2 +
+        pair_squares)."""
         wall = self.gradient[i]
-        return (gradient + (MIRROR - 1.0) * wall).dot(gradient) + pair_squares
+        return (gradient + (self.c.factor[None] - 1.0) * wall).dot(gradient) + pair_squares
 
     @ti.func
     def density_rate(self, i, u_i):

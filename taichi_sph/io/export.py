@@ -72,8 +72,9 @@ def write_frames(path, frames, fps):
 
 def write_dump(path, records):
     """Particle states per frame into one .npz: time (F,), count (F,), binding_limit, solver,
-    iterations, density_error (F,) (the solver's last step), and x, v (F, N, 2), rho, p
-    (F, N), padded with NaN where a frame has fewer than N particles."""
+    iterations, density_error (F,) (the solver's last step), x, v (F, N, 2), rho, p (F, N),
+    padded with NaN where a frame has fewer than N particles, and the water's force on each
+    solid, wall_forces (F, S, 2) in N/m, the solids named in order by solids (S,)."""
     frames = len(records)
     most = max((len(r["rho"]) for r in records), default=0)
     out = {
@@ -82,6 +83,11 @@ def write_dump(path, records):
     }
     for key in ("binding_limit", "solver", "iterations", "density_error"):
         out[key] = np.array([r[key] for r in records])
+    solids = list(records[0]["wall_forces"]) if records else []
+    out["solids"] = np.array(solids, dtype=str)
+    out["wall_forces"] = np.array(
+        [[r["wall_forces"][name] for name in solids] for r in records]
+    ).reshape(frames, len(solids), 2)
     for key, shape in (("x", (2,)), ("v", (2,)), ("rho", ()), ("p", ())):
         arr = np.full((frames, most, *shape), np.nan)
         for k, r in enumerate(records):

@@ -45,6 +45,7 @@ class FrameRecorder:
                     "solver": status["solver"],
                     "iterations": status["iterations"],
                     "density_error": status["density_error"],
+                    "wall_forces": sim.wall_forces(),
                     **sim.state(),
                 }
             )

@@ -95,6 +95,9 @@ WAVE_CFL = 0.8  # dt <= WAVE_CFL spacing / sqrt(max p~)
 FAILED_FACTOR = 10.0
 FAILED_ERROR = 0.01
 TARGET_ITERATIONS = 0.0  # off by default: measured, docs/dfsph.md
+# SPlisHSPlasH's 1: the tank at rest holds still; 2 has the pressure right up to the walls but
+# the first layer slides along them (boundary/akinci2012.py has the figures)
+WALL_PRESSURE_FACTOR = 1.0
 
 
 @ti.data_oriented
@@ -171,6 +174,16 @@ class TimeStepDFSPH(PressureSolver):
             "",
             "DFSPH: time step at most cfl_number x spacing / max speed",
             low_open=True,
+        ),
+        "wall_pressure_factor": Param(
+            float,
+            WALL_PRESSURE_FACTOR,
+            1.0,
+            2.0,
+            "",
+            "DFSPH: the walls push with this times p~ V_b grad W (1: SPlisHSPlasH's; 2: the "
+            "symmetric form, the pressure right up to the walls but the first layer slides "
+            "along them; docs/walls.md)",
         ),
         "target_iterations": Param(
             float,
@@ -257,6 +270,7 @@ class TimeStepDFSPH(PressureSolver):
 
     def calibrate(self, params):
         self.iteration_limit.calibrate(params)
+        self.walls.calibrate(params)
         self.c.density_tolerance[None] = params["density_tolerance"]
         self.c.divergence_tolerance[None] = params["divergence_tolerance"]
         self.c.cfl_number[None] = params["cfl_number"]
@@ -501,9 +515,9 @@ class TimeStepDFSPH(PressureSolver):
 
     @ti.func
     def _pressure_acceleration(self, i):
-        """a_i = -sum_j V (p~_i + p~_j) grad W_ij - 2 p~_i sum_b V_b grad W_ib (Monaghan's
-        symmetric form, m_j (p_i / rho_i^2 + p_j / rho_j^2); mirrored at the walls),
-        lattice-corrected."""
+        """a_i = -sum_j V (p~_i + p~_j) grad W_ij - f p~_i sum_b V_b grad W_ib (Monaghan's
+        symmetric form, m_j (p_i / rho_i^2 + p_j / rho_j^2); mirrored at the walls, f =
+        wall_pressure_factor), lattice-corrected."""
         p_i = self.p_rho2[i]
         a = self.walls.pressure_acceleration(i, p_i)
         for m in range(self.pair_count[i]):
