@@ -95,9 +95,9 @@ WAVE_CFL = 0.8  # dt <= WAVE_CFL spacing / sqrt(max p~)
 FAILED_FACTOR = 10.0
 FAILED_ERROR = 0.01
 TARGET_ITERATIONS = 0.0  # off by default: measured, docs/dfsph.md
-# SPlisHSPlasH's 1: the tank at rest holds still; 2 has the pressure right up to the walls but
-# the first layer slides along them (boundary/akinci2012.py has the figures)
-WALL_PRESSURE_FACTOR = 1.0
+# The symmetric form with the hydrostatic mirror (boundary/akinci2012.py has the figures);
+# SPlisHSPlasH's 1 puts the floor rows' pressure 21 % high
+WALL_PRESSURE_FACTOR = 2.0
 
 
 @ti.data_oriented
@@ -181,9 +181,9 @@ class TimeStepDFSPH(PressureSolver):
             1.0,
             2.0,
             "",
-            "DFSPH: the walls push with this times p~ V_b grad W (1: SPlisHSPlasH's; 2: the "
-            "symmetric form, the pressure right up to the walls but the first layer slides "
-            "along them; docs/walls.md)",
+            "DFSPH: the walls push with (f p~_i + (f - 1) g (y_i - y_b)) V_b grad W (2: the "
+            "symmetric form with the mirrored hydrostatic pressure, the pressure right up to "
+            "the walls; 1: SPlisHSPlasH's, the floor rows 21 % high; docs/walls.md)",
         ),
         "target_iterations": Param(
             float,
@@ -394,7 +394,7 @@ class TimeStepDFSPH(PressureSolver):
         @ti.func
         def block(n, dt, forces_: ti.template()):
             for i in range(ti.select(self.divergence.limit[None] > 0, n, 0)):
-                ctx.fluid.v[i] += dt * self._pressure_acceleration(i)
+                ctx.fluid.v[i] += dt * self._pressure_acceleration(i, False)
                 self.warm_v_next[i] = self.p_rho2[i] * dt
             for i in range(n):
                 a = ti.Vector([0.0, 0.0])
@@ -426,7 +426,7 @@ class TimeStepDFSPH(PressureSolver):
         ctx = self.context
         self.peak.p_rho2_next[None] = 0.0
         for i in range(n):
-            v = self.v_star[i] + dt * self._pressure_acceleration(i)
+            v = self.v_star[i] + dt * self._pressure_acceleration(i, True)
             ti.atomic_max(self.peak.p_rho2_next[None], self.p_rho2[i])
             rho = ctx.fluid.rho[i]
             ctx.fluid.p[i] = self.p_rho2[i] * rho * rho / ctx.physics.rest_density[None]
@@ -476,7 +476,7 @@ class TimeStepDFSPH(PressureSolver):
         The error is the average compression left, max(-r_i, 0): a density fraction (per step,
         for the divergence)."""
         for i in range(n):
-            self.accel[i] = self._pressure_acceleration(i)
+            self.accel[i] = self._pressure_acceleration(i, not divergence)
         self.residual[None] = 0.0
         for i in range(n):
             change = self._density_rate(i, self.accel)
@@ -514,12 +514,12 @@ class TimeStepDFSPH(PressureSolver):
         self.chebyshev[None] = ti.select(k == 1, second, 4.0 / (4.0 - rho2 * self.chebyshev[None]))
 
     @ti.func
-    def _pressure_acceleration(self, i):
+    def _pressure_acceleration(self, i, head: ti.template()):
         """a_i = -sum_j V (p~_i + p~_j) grad W_ij - f p~_i sum_b V_b grad W_ib (Monaghan's
         symmetric form, m_j (p_i / rho_i^2 + p_j / rho_j^2); mirrored at the walls, f =
         wall_pressure_factor), lattice-corrected."""
         p_i = self.p_rho2[i]
-        a = self.walls.pressure_acceleration(i, p_i)
+        a = self.walls.pressure_acceleration(i, p_i, head)
         for m in range(self.pair_count[i]):
             a -= (p_i + self.p_rho2[self.pair[i, m]]) * self.pair_gradient[i, m]
         return self.gradient_correction * a
@@ -565,10 +565,11 @@ class TimeStepDFSPH(PressureSolver):
         impulse p~ dt, kept for the warm start, over dt), lattice-corrected, and the active
         forces' wall terms (for boundary/loads.py)."""
         ctx = self.context
-        p_i = self.p_rho2[i]
+        walls = self.walls
+        a = walls.pair_pressure_acceleration(i, b, self.p_rho2[i], True)
         if self.divergence.limit[None] > 0 and dt > 0.0:
-            p_i += self.warm_v_next[i] / dt
-        a = self.gradient_correction * self.walls.pair_pressure_acceleration(i, b, p_i)
+            a += walls.pair_pressure_acceleration(i, b, self.warm_v_next[i] / dt, False)
+        a *= self.gradient_correction
         x_ib = ctx.fluid.x[i] - ctx.boundary.x[b]
         r2 = x_ib.dot(x_ib)
         if r2 < ctx.kernels.support2:

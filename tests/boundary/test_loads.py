@@ -24,10 +24,9 @@ def tank(solver, **params):
 # (solver, parameters, the most RMS of the time-averaged pressure error and of the
 # instantaneous, the most |mean error| of the floor rows), each with its measured figures
 CASES = {
+    "dfsph": ("dfsph", {}, 0.04, 0.045, 0.03),  # 2.7-2.8 %, 2.8 %, -0.5 to -0.8 %
     # SPlisHSPlasH's wall term: 15 %, 15 %, +21 % (docs/walls.md), so no pressure limits
-    "dfsph": ("dfsph", {}, None, None, None),
-    "dfsph symmetric walls": ("dfsph", {"wall_pressure_factor": 2.0}, 0.04, 0.045, 0.03),  # 2.5,
-    # 2.9, -0.2
+    "dfsph, factor-1 walls": ("dfsph", {"wall_pressure_factor": 1.0}, None, None, None),
     "wcsph": ("wcsph", {}, 0.04, 0.15, 0.03),  # 2.5 %, 12.3 %, +0.2 %
 }
 
