@@ -27,6 +27,8 @@ class WallLoads:
         after a step of `dt`."""
         if not self.names:
             return {}
+        if dt <= 0.0:  # no step taken yet: nothing has pushed
+            return dict.fromkeys(self.names, (0.0, 0.0))
         self.measure(count, dt, solver, forces)
         values = self.force.to_numpy().tolist()
         return {name: tuple(values[k]) for k, name in enumerate(self.names)}
