@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import registry
+from ..boundary.sampling import DOMAIN_WALLS
 from ..config.errors import ConfigError, SimulationDiverged
 from ..io import export
 from ..io.render import COLOURINGS
@@ -298,7 +299,18 @@ class Controller:
             f"solver {status['solver']}, model {sim.params['surface_tension']}",
             f"{solve}density error {100.0 * status['density_error']:.2g} %",
             f"dt = {sim.dt:.2e} s ({sim.binding_limit or 'no'} limit)",
+            load_line(sim.wall_forces()),
             f"{self.param} = {sim.params[self.param]:g}",
             ", ".join(state),
             *textwrap.wrap(self.message, LINE_WIDTH),
         ]
+
+
+def load_line(forces):
+    """The water's downward push on the scene's solids (a bucket's load) and on the domain's
+    walls, in N per m of depth (Simulation.wall_forces)."""
+    walls = -sum(f[1] for name, f in forces.items() if name in DOMAIN_WALLS)
+    solids = [f[1] for name, f in forces.items() if name not in DOMAIN_WALLS]
+    if solids:
+        return f"load on solids {-sum(solids):.0f} N/m, walls {walls:.0f}"
+    return f"load on walls {walls:.0f} N/m"

@@ -105,6 +105,7 @@ def _mirror(sim):
     """The state the window shows, after each call."""
     out = {name: getattr(sim, name) for name in MIRRORED}
     out.update(params=dict(sim.params), status=sim.status(), pouring=sim.is_pouring(),
+               wall_forces=sim.wall_forces(),
                tunable=sim.tunable_params(), scales=sim.view().scales)  # fmt: skip
     return out
 
@@ -210,6 +211,7 @@ class RemoteSimulation:
             mirror["pouring"],
         )
         self._tunable, self._scales = tuple(mirror["tunable"]), mirror["scales"]
+        self._wall_forces = mirror["wall_forces"]
 
     def _take(self, block):
         """Take the answers that have come (all that are owed, with `block`), oldest first,
@@ -309,6 +311,10 @@ class RemoteSimulation:
 
     def status(self):
         return dict(self._status)
+
+    def wall_forces(self):
+        """As Simulation.wall_forces, after the last advance taken."""
+        return dict(self._wall_forces)
 
     def tunable_params(self):
         return self._tunable

@@ -6,7 +6,7 @@ import pytest
 from conftest import ROOT
 
 from taichi_sph import registry
-from taichi_sph.app.controls import KEYS, MODELS, Controller, help_rows
+from taichi_sph.app.controls import KEYS, MODELS, Controller, help_rows, load_line
 
 CAPACITY = 600
 EMPTY_SPOTS = [(0.40, 0.50), (0.65, 0.50), (0.40, 0.85)]  # window fractions over dry floor
@@ -241,7 +241,7 @@ def test_divergence_pauses_and_shows_the_message(controller, capsys):
     controller.advance(200)
     assert controller.paused and controller.diverged.startswith("simulation diverged")
     assert lines(capsys) == [f"paused: {controller.diverged}"]
-    assert controller.status_lines()[5] == "diverged, paused"
+    assert controller.status_lines()[6] == "diverged, paused"
 
 
 def test_readme_shows_the_key_map():
@@ -265,3 +265,13 @@ def test_r_after_a_divergence_resumes(controller, capsys):
     controller.sim.set_param("time_step", 0.0)
     controller.press("r")
     assert not controller.paused and controller.diverged is None and controller.sim.time == 0.0
+
+
+def test_the_panel_shows_the_load_on_the_walls_and_solids(controller):
+    """The dam break's column stands on the floor: the panel's load line is its push."""
+    controller.sim.advance(0.05)
+    load = next(line for line in controller.status_lines() if line.startswith("load on walls"))
+    weight = controller.sim.particle_count * controller.sim.mass * 9.81
+    assert 0.1 * weight < float(load.split()[3]) < 3.0 * weight  # one step's: 0.3-2.3 x
+    bucket = {"floor": (0.0, -10.0), "left wall": (0.0, 0.0), "solid 1": (1.0, -1360.4)}
+    assert load_line(bucket) == "load on solids 1360 N/m, walls 10"
