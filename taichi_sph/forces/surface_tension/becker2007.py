@@ -12,9 +12,13 @@ spacings, the 8 nearest neighbours) the square drop became an elastic solid and 
 rounded square (roundness 0.76; kicked, it rang at 0.057 s, against a fluid drop's mode-2
 period of 0.36 s): the pairwise energy along a lattice row is corrugated enough to give the
 lattice a shear strength. At 5 spacings the drop rounds (0.95-0.98 from the square,
-hexagonal and jittered starts at 625 particles). The cohesion has its own neighbour list and
-pass, so the SPH passes keep their short lists; its list reaches about 80 neighbours against
-13 and adds 756 bytes a particle, and the drop costs 1.4 times as much as without it.
+hexagonal and jittered starts at 625 particles). The cohesion has a pass of its own, so the
+SPH passes keep their short lists; it scans the grid's cells around each particle (about 200
+candidates, 80 within reach) instead of a list of its own: under DFSPH the particles are
+re-sorted every step, so such a list was rebuilt every step, and without it the drop runs
+1.6 times as fast (0.70 -> 1.11-1.16 x real time at 625 particles, the bucket with Becker
+0.50-0.55 -> 0.79-0.81 x at 1,500; one step's velocities within 2e-7 m/s of the list's, the
+order of the sum changed).
 
 k is not a physical sigma, so it is calibrated from one: `cohesion_line_tension_factor`, the
 2D Kirkwood-Buff sum, which assumes a uniform fluid with a sharp edge. Departure: the model
@@ -43,7 +47,6 @@ import taichi as ti
 from ...config.param import Param
 from ...core import reference
 from ...core.kernels import SmoothingKernels
-from ...core.neighbours import NeighbourList
 from .base import SurfaceTension
 
 KERNELS = {"quartic": reference.quartic, "paper": reference.paper_cohesion}
@@ -74,7 +77,7 @@ class SurfaceTension_Becker2007(SurfaceTension):
             layout=True,
         )
     }
-    particle_term = has_passes = has_lists = True
+    particle_term = has_passes = True
 
     def __init__(self, context, kernel="quartic"):
         super().__init__(context, "cohesion")
@@ -85,12 +88,10 @@ class SurfaceTension_Becker2007(SurfaceTension):
         else:
             support = context.support_radius
         self.kernels = SmoothingKernels(support)
-        skin = context.neighbours.skin  # rebuilt with the SPH lists, so it needs their skin
-        reach = support + skin
-        slots = 8 * math.ceil((2.0 * math.pi * (reach / spacing) ** 2 + 8) / 8)
-        self.neighbours = NeighbourList(
-            context.fluid.x, context.fluid_grid, context.fluid.capacity, reach, skin, slots
-        )
+        # the grid's cells to scan either way: binned with the SPH lists, so the support plus
+        # their skin (particles move up to half of it between binnings)
+        reach = support + context.neighbours.skin
+        self.cells = max(1, math.ceil(reach / context.fluid_grid.cell_size - 1e-9))
         self.accel = ti.Vector.field(2, ti.f32, shape=max(1, context.fluid.capacity))
 
     def calibrate(self, params):
@@ -105,15 +106,16 @@ class SurfaceTension_Becker2007(SurfaceTension):
         self.c.cohesion[None] = kirkwood_buff / DELIVERED_PER_SIGMA[self.kernel]
 
     @ti.func
-    def lists_rebuilt(self, n):
-        self.neighbours.build(n, self.context.stats.overflow)
-
-    @ti.func
     def prepare(self, n):
-        """a_i = -k sum_j W(r_ij) (x_i - x_j) over the cohesion's own list (equal masses)."""
+        """a_i = -k sum_j W(r_ij) (x_i - x_j) over the grid's cells around i (equal masses):
+        a list of its own (about 80 of the 200 candidates) cost more to build each step than
+        the kernel on the candidates it drops (the module's docstring)."""
+        ctx = self.context
         for i in range(n):
             a = ti.Vector([0.0, 0.0])
-            self.neighbours.for_each(i, self._pair, a)
+            ctx.fluid_grid.for_each_neighbour(
+                i, ctx.fluid.x[i], self._pair, a, ti.static(self.cells)
+            )
             self.accel[i] = -self.c.cohesion[None] * a
 
     @ti.func
