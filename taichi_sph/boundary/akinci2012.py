@@ -111,9 +111,8 @@ class BoundaryModel_Akinci2012:
         """The solve's diagonal, -d(rho_i / rho0)/d p~_i over dt^2: (sum_j V grad W_ij +
         2 sum_b V_b grad W_ib) . (sum_j V grad W_ij + sum_b V_b grad W_ib) + sum_j |V grad
         W_ij|^2 for f = 2 ((f - 1) times the wall sum in general; the hydrostatic part is
-        fixed, so it has no share), with `gradient` the fluid's and
-        walls' sum and `pair_squares` the last (B&K 2017 eq. 11 is f = 1, |gradient|^2 +
-        pair_squares)."""
+        fixed, so it has no share), with `gradient` the fluid's and walls' sum and
+        `pair_squares` the last (B&K 2017 eq. 11 is f = 1, |gradient|^2 + pair_squares)."""
         wall = self.gradient[i]
         return (gradient + (self.c.factor[None] - 1.0) * wall).dot(gradient) + pair_squares
 

@@ -547,16 +547,22 @@ class TimeStepDFSPH(PressureSolver):
         return pair
 
     def _force_wall(self, forces):
-        ctx = self.context
-
         @ti.func
         def pair(i, b, a: ti.template()):
-            x_ib = ctx.fluid.x[i] - ctx.boundary.x[b]
-            r2 = x_ib.dot(x_ib)
-            if r2 < ctx.kernels.support2:
-                a += forces.wall_pair(i, b, x_ib, r2, ti.sqrt(r2), ctx.physics.rest_density[None])
+            a += self._non_pressure_wall(i, b, forces)
 
         return pair
+
+    @ti.func
+    def _non_pressure_wall(self, i, b, forces: ti.template()):
+        """The active forces' wall terms of wall particle b on fluid i (0 past the support)."""
+        ctx = self.context
+        a = ti.Vector([0.0, 0.0])
+        x_ib = ctx.fluid.x[i] - ctx.boundary.x[b]
+        r2 = x_ib.dot(x_ib)
+        if r2 < ctx.kernels.support2:
+            a = forces.wall_pair(i, b, x_ib, r2, ti.sqrt(r2), ctx.physics.rest_density[None])
+        return a
 
     @ti.func
     def wall_acceleration(self, i, b, dt, forces: ti.template()):
@@ -564,17 +570,11 @@ class TimeStepDFSPH(PressureSolver):
         share of the walls' pressure term under both solves' p~ (the divergence solve's is its
         impulse p~ dt, kept for the warm start, over dt), lattice-corrected, and the active
         forces' wall terms (for boundary/loads.py)."""
-        ctx = self.context
         walls = self.walls
         a = walls.pair_pressure_acceleration(i, b, self.p_rho2[i], True)
         if self.divergence.limit[None] > 0 and dt > 0.0:
             a += walls.pair_pressure_acceleration(i, b, self.warm_v_next[i] / dt, False)
-        a *= self.gradient_correction
-        x_ib = ctx.fluid.x[i] - ctx.boundary.x[b]
-        r2 = x_ib.dot(x_ib)
-        if r2 < ctx.kernels.support2:
-            a += forces.wall_pair(i, b, x_ib, r2, ti.sqrt(r2), ctx.physics.rest_density[None])
-        return a
+        return self.gradient_correction * a + self._non_pressure_wall(i, b, forces)
 
     # --- reports -------------------------------------------------------------------------------
     @ti.func

@@ -160,9 +160,8 @@ class TimeStepWCSPH(PressureSolver):
     def _fluid_density(self, i, j, rho: ti.template()):
         ctx = self.context
         x_ij = ctx.fluid.x[i] - ctx.fluid.x[j]
-        rho += ctx.kernel_mass * ctx.kernels.spiky(
-            ti.sqrt(x_ij.dot(x_ij))
-        )  # 0 for the skin's entries
+        # 0 for the skin's entries
+        rho += ctx.kernel_mass * ctx.kernels.spiky(ti.sqrt(x_ij.dot(x_ij)))
 
     @ti.func
     def _wall_density(self, i, b, rho: ti.template()):

@@ -13,12 +13,14 @@ rounded square (roundness 0.76; kicked, it rang at 0.057 s, against a fluid drop
 period of 0.36 s): the pairwise energy along a lattice row is corrugated enough to give the
 lattice a shear strength. At 5 spacings the drop rounds (0.95-0.98 from the square,
 hexagonal and jittered starts at 625 particles). The cohesion has a pass of its own, so the
-SPH passes keep their short lists; it scans the grid's cells around each particle (about 200
-candidates, 80 within reach) instead of a list of its own: under DFSPH the particles are
-re-sorted every step, so such a list was rebuilt every step, and without it the drop runs
-1.6 times as fast (0.70 -> 1.11-1.16 x real time at 625 particles, the bucket with Becker
+SPH passes keep their short lists. Under WCSPH, whose lists have a skin and last tens of
+steps, it keeps a list of its own (about 80 neighbours, 756 bytes a particle). Under DFSPH
+the particles are re-sorted every step, so such a list was rebuilt every step; there it scans
+the grid's cells around each particle (about 200 candidates) instead, and the drop runs 1.6
+times as fast (0.70 -> 1.11-1.16 x real time at 625 particles, the bucket with Becker
 0.50-0.55 -> 0.79-0.81 x at 1,500; one step's velocities within 2e-7 m/s of the list's, the
-order of the sum changed).
+order of the sum changed). With WCSPH the grid scan was slower: 2.32 against 3.14 M
+particle-steps a second on the 608-particle bucket (`python main.py bench --quick`).
 
 k is not a physical sigma, so it is calibrated from one: `cohesion_line_tension_factor`, the
 2D Kirkwood-Buff sum, which assumes a uniform fluid with a sharp edge. Departure: the model
@@ -47,6 +49,7 @@ import taichi as ti
 from ...config.param import Param
 from ...core import reference
 from ...core.kernels import SmoothingKernels
+from ...core.neighbours import NeighbourList
 from .base import SurfaceTension
 
 KERNELS = {"quartic": reference.quartic, "paper": reference.paper_cohesion}
@@ -88,10 +91,19 @@ class SurfaceTension_Becker2007(SurfaceTension):
         else:
             support = context.support_radius
         self.kernels = SmoothingKernels(support)
-        # the grid's cells to scan either way: binned with the SPH lists, so the support plus
-        # their skin (particles move up to half of it between binnings)
-        reach = support + context.neighbours.skin
+        # binned and rebuilt with the SPH lists, so the support plus their skin (particles move
+        # up to half of it between rebuilds)
+        skin = context.neighbours.skin
+        reach = support + skin
         self.cells = max(1, math.ceil(reach / context.fluid_grid.cell_size - 1e-9))
+        # Lists that last (a skin: WCSPH's, rebuilt every few tens of steps) are worth a list of
+        # its own; lists rebuilt every step (DFSPH's, no skin) are not: it scans the grid
+        self.has_lists = skin > 0.0
+        if self.has_lists:
+            slots = 8 * math.ceil((2.0 * math.pi * (reach / spacing) ** 2 + 8) / 8)
+            self.neighbours = NeighbourList(
+                context.fluid.x, context.fluid_grid, context.fluid.capacity, reach, skin, slots
+            )
         self.accel = ti.Vector.field(2, ti.f32, shape=max(1, context.fluid.capacity))
 
     def calibrate(self, params):
@@ -100,22 +112,28 @@ class SurfaceTension_Becker2007(SurfaceTension):
         factor = cohesion_line_tension_factor(
             KERNELS[self.kernel], ctx.spacing, self.kernels.support
         )
-        kirkwood_buff = params["sigma"] / (
-            ctx.kernel_mass / ctx.spacing**2 * factor
-        )  # n m = m / dx^2
+        # n m = m / dx^2, with the kernel mass of the sums
+        kirkwood_buff = params["sigma"] / (ctx.kernel_mass / ctx.spacing**2 * factor)
         self.c.cohesion[None] = kirkwood_buff / DELIVERED_PER_SIGMA[self.kernel]
 
     @ti.func
+    def lists_rebuilt(self, n):
+        if ti.static(self.has_lists):
+            self.neighbours.build(n, self.context.stats.overflow)
+
+    @ti.func
     def prepare(self, n):
-        """a_i = -k sum_j W(r_ij) (x_i - x_j) over the grid's cells around i (equal masses):
-        a list of its own (about 80 of the 200 candidates) cost more to build each step than
-        the kernel on the candidates it drops (the module's docstring)."""
+        """a_i = -k sum_j W(r_ij) (x_i - x_j) over its own list, or without one the grid's cells
+        around i (equal masses; the module's docstring)."""
         ctx = self.context
         for i in range(n):
             a = ti.Vector([0.0, 0.0])
-            ctx.fluid_grid.for_each_neighbour(
-                i, ctx.fluid.x[i], self._pair, a, ti.static(self.cells)
-            )
+            if ti.static(self.has_lists):
+                self.neighbours.for_each(i, self._pair, a)
+            else:
+                ctx.fluid_grid.for_each_neighbour(
+                    i, ctx.fluid.x[i], self._pair, a, ti.static(self.cells)
+                )
             self.accel[i] = -self.c.cohesion[None] * a
 
     @ti.func
