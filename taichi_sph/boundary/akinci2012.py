@@ -47,6 +47,9 @@ class BoundaryModel_Akinci2012:
         self.gradient = ti.Vector.field(2, ti.f32, shape=max(1, context.fluid.capacity))
         # sum_b V_b (y_i - y_b) grad W_ib: the mirrored pressure's hydrostatic part, per g
         self.head = ti.Vector.field(2, ti.f32, shape=max(1, context.fluid.capacity))
+        # sum_b V_b v_b . grad W_ib: the moving walls' share of the density rate
+        self.moving = context.moving is not None
+        self.wall_motion = ti.field(ti.f32, shape=max(1, context.fluid.capacity) if self.moving else 1)
         self.c = Coefficients("factor")  # the wall pair's pressure factor, 1 to 2
 
     def calibrate(self, params):
@@ -58,11 +61,13 @@ class BoundaryModel_Akinci2012:
         i, as one vector; stores the wall gradient for `pressure_acceleration` and
         `density_rate`."""
         ctx = self.context
-        walls = ti.Vector([0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+        walls = ti.Vector([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
         if ti.static(ctx.has_boundary):
             ctx.boundary_grid.for_each_neighbour(i, ctx.fluid.x[i], self._sums_pair, walls)
         self.gradient[i] = ti.Vector([walls[1], walls[2]])
         self.head[i] = ti.Vector([walls[4], walls[5]])
+        if ti.static(self.moving):
+            self.wall_motion[i] = walls[6]
         return walls
 
     @ti.func
@@ -75,8 +80,11 @@ class BoundaryModel_Akinci2012:
             volume = self.volume_per_mass * ctx.boundary.mass[b]
             g = volume * ctx.kernels.cubic_gradient_factor(r) * x_ib
             dy = x_ib[1]
+            motion = 0.0
+            if ti.static(self.moving):
+                motion = ctx.boundary.v[b].dot(g)
             walls += ti.Vector(
-                [volume * ctx.kernels.cubic(r), g[0], g[1], 1.0, dy * g[0], dy * g[1]]
+                [volume * ctx.kernels.cubic(r), g[0], g[1], 1.0, dy * g[0], dy * g[1], motion]
             )
 
     @ti.func
@@ -117,7 +125,11 @@ class BoundaryModel_Akinci2012:
         return (gradient + (self.c.factor[None] - 1.0) * wall).dot(gradient) + pair_squares
 
     @ti.func
-    def density_rate(self, i, u_i):
-        """u_i . sum_b V_b grad W_ib: the walls' part of the rate of change of rho_i / rho0
-        under the velocity field u (walls at rest)."""
-        return u_i.dot(self.gradient[i])
+    def density_rate(self, i, u_i, moving: ti.template()):
+        """sum_b V_b (u_i - u_b) . grad W_ib: the walls' part of the rate of change of
+        rho_i / rho0 under the velocity field u, with u_b the walls' velocity where `moving`
+        (u a velocity), else 0 (u an acceleration of the fluid's alone)."""
+        rate = u_i.dot(self.gradient[i])
+        if ti.static(moving and self.moving):
+            rate -= self.wall_motion[i]
+        return rate

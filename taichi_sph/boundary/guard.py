@@ -31,7 +31,7 @@ class WallGuard:
         x = x_new
         if ti.static(self.has_solids):
             for b in range(self.count):
-                x, v = self._stop_at_box(x_old, x, v, self.box_min[b], self.box_max[b])
+                x, v = self.stop_at_box(x_old, x, v, self.box_min[b], self.box_max[b])
         for k in ti.static(range(2)):
             if x[k] < self.margin or x[k] > self.domain[k] - self.margin:
                 x[k] = ti.math.clamp(x[k], self.margin, self.domain[k] - self.margin)
@@ -40,7 +40,7 @@ class WallGuard:
         return x, v
 
     @ti.func
-    def _stop_at_box(self, p0, p1, v, lo, hi):
+    def stop_at_box(self, p0, p1, v, lo, hi):
         """Stop the move p0 -> p1 where it enters the box [lo, hi]. The slab test runs only
         where the move's bounding box overlaps the box: no divisions for the many moves far
         from it (a tenth of a small scene's step)."""

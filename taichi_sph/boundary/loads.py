@@ -4,7 +4,7 @@ particle i in the solver's step: its pressure term (each solver's wall law: Adam
 extrapolated pressure for WCSPH, Akinci's mirrored one for DFSPH) and the non-pressure forces'
 wall terms (the viscosity's friction), with m_i the water's mass (rho0 times a particle's
 area, not the kernel mass of the sums). The solids are those of boundary/sampling.py
-(`solid_names`): the domain's walls, then the scene's solids.
+(`solid_names`): the domain's walls, the scene's solids, then its bodies.
 
 `measure` is a pass over the fluid's wall neighbours, run when asked, from the state the last
 step left (its pressures, the positions and velocities it moved to); a coupled body would call

@@ -1,13 +1,19 @@
 """Walls as particles: lattices of the fluid spacing that fill each solid rectangle and,
 for a walled domain, a band as thick as the support radius outside each side ("frozen
 fluid", or dummy, particles). They add to the fluid's density (paper eq. 5), and a
-boundary method (`adami2012.py`) gives them the pressure they push back with.
+boundary method (`adami2012.py`, `akinci2012.py`) gives them the pressure they push back with.
+
+The particles come in two parts: the static walls first (binned once), then each moving
+group's (a [[motion]]'s solids, then each [[body]]), contiguous, in scene order
+(boundary/moving.py moves and re-bins them).
 """
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
+from ..config.scene import Disc
 from ..core.lattices import lattice
 
 
@@ -20,26 +26,63 @@ def wall_band(spacing, support_radius):
 DOMAIN_WALLS = ("floor", "left wall", "right wall", "ceiling")
 
 
-def solid_names(walls, solids):
+def solid_names(scene):
     """The solids' names, in the order of `sample_boundaries`'s indices: the domain's four
-    walls (where it has them), then the scene's solids, "solid 1", "solid 2"... as written."""
-    return (*(DOMAIN_WALLS if walls else ()), *(f"solid {k + 1}" for k in range(len(solids))))
+    walls (where it has them), the scene's solids, "solid 1", "solid 2"... as written, then its
+    bodies, "body 1", "body 2"..."""
+    return (
+        *(DOMAIN_WALLS if scene.walls else ()),
+        *(f"solid {k + 1}" for k in range(len(scene.solids))),
+        *(f"body {k + 1}" for k in range(len(scene.bodies))),
+    )
 
 
-def sample_boundaries(domain, walls, solids, spacing, support_radius):
-    """Boundary particle positions (n, 2), volumes (n,) and the index of the solid each belongs
-    to (n,), in `solid_names`'s order, for the domain walls and solids. Of the domain's band,
-    the corners go with the side walls, which then take all of the water's horizontal push."""
+@dataclass(frozen=True)
+class Group:
+    """A rigid group of boundary particles: its particles [first, first + count), the pivots
+    it turns about (the same twice for a body: its centre of mass), its shapes (each (kind,
+    centre, half extents) at rest, kind 0 a box and 1 a disc of radius half[0]), and for a body
+    its mass and moment of inertia (0 for a prescribed motion)."""
+
+    first: int
+    count: int
+    pivot: tuple
+    pivot_clockwise: tuple
+    shapes: tuple
+    mass: float = 0.0
+    inertia: float = 0.0
+    motion: object = None  # the scene's Motion (None: a body)
+
+
+@dataclass(frozen=True)
+class Boundaries:
+    x: np.ndarray  # (n, 2) m, at rest
+    volume: np.ndarray  # (n,) m^2
+    solid: np.ndarray  # (n,) index into solid_names
+    static_count: int  # the first static_count are the static walls
+    groups: tuple  # of Group, their particles after the static ones
+
+
+def _box_shape(box):
+    centre = tuple(0.5 * (a + b) for a, b in zip(box.min, box.max))
+    return (0, centre, tuple(0.5 * (b - a) for a, b in zip(box.min, box.max)))
+
+
+def sample_boundaries(scene, spacing, support_radius):
+    """The boundary particles of the scene's domain walls, solids and bodies (Boundaries). Of
+    the domain's band, the corners go with the side walls, which then take all of the water's
+    horizontal push."""
     parts, volumes, solid = [], [], []
 
     def add(x, steps, index):
         parts.append(x)
         volumes.append(np.full(len(x), steps[0] * steps[1]))
         solid.append(np.broadcast_to(index, len(x)).astype(np.int32))
+        return len(x)
 
-    if walls:
+    if scene.walls:
         band = wall_band(spacing, support_radius)
-        w, h = domain
+        w, h = scene.domain
         floor, left, right, ceiling = range(len(DOMAIN_WALLS))
         for (lo, hi), index in (
             (((-band, -band), (w + band, 0.0)), floor),
@@ -49,9 +92,37 @@ def sample_boundaries(domain, walls, solids, spacing, support_radius):
         ):
             x, steps = lattice(lo, hi, spacing)
             add(x, steps, np.where(x[:, 0] < 0.0, left, np.where(x[:, 0] > w, right, index)))
-    first = len(DOMAIN_WALLS) if walls else 0
-    for k, box in enumerate(solids):
-        add(*lattice(box.min, box.max, spacing), first + k)
+    first_solid = len(DOMAIN_WALLS) if scene.walls else 0
+    moving = {k for m in scene.motions for k in m.solids}
+    for k, box in enumerate(scene.solids):
+        if k not in moving:
+            add(*lattice(box.min, box.max, spacing), first_solid + k)
+    static_count = sum(len(x) for x in parts)
+    groups = []
+    for motion in scene.motions:
+        start = sum(len(x) for x in parts)
+        count = sum(
+            add(*lattice(scene.solids[k].min, scene.solids[k].max, spacing), first_solid + k)
+            for k in motion.solids
+        )
+        shapes = tuple(_box_shape(scene.solids[k]) for k in motion.solids)
+        clockwise = motion.pivot_clockwise or motion.pivot
+        groups.append(Group(start, count, motion.pivot, clockwise, shapes, motion=motion))
+    first_body = first_solid + len(scene.solids)
+    for k, body in enumerate(scene.bodies):
+        start, s = sum(len(x) for x in parts), body.shape
+        x, steps = lattice(s.min, s.max, spacing)
+        if isinstance(s, Disc):
+            x = x[s.contains(x)]
+            shape = (1, s.centre, (s.radius, s.radius))
+        else:
+            shape = _box_shape(s)
+        count = add(x, steps, first_body + k)
+        centre = body.centre
+        groups.append(Group(start, count, centre, centre, (shape,), body.mass, body.inertia))
     if not parts:
-        return np.zeros((0, 2)), np.zeros(0), np.zeros(0, np.int32)
-    return np.concatenate(parts), np.concatenate(volumes), np.concatenate(solid)
+        return Boundaries(np.zeros((0, 2)), np.zeros(0), np.zeros(0, np.int32), 0, ())
+    return Boundaries(
+        np.concatenate(parts), np.concatenate(volumes), np.concatenate(solid), static_count,
+        tuple(groups),
+    )

@@ -5,6 +5,15 @@ A scene file has a top-level `name` and `description` and these tables (SI units
   [[fluid]]  min, max (a rectangle of water at the start), or centre, radii (an ellipse with
              semi-axes radii = [a, b]: a disc when a = b); velocity (optional)
   [[solid]]  min, max (a rectangle of wall inside the domain: a bucket's floor or side)
+  [[motion]] solids = [k, ...] (1 = the first [[solid]]) moving as one rigid group about
+             `pivot`: key frames `keys` = [[t, angle, dx, dy], ...] (s, degrees anticlockwise,
+             m; linear in between), and/or `rate` (degrees/s) and `velocity` (m/s) between
+             `start` and `stop`; `limits` = [low, high] degrees the angle keeps within (the
+             window's [ and ] keys tip it at `key_rate` degrees/s within them);
+             `pivot_clockwise` (optional): the pivot while the angle is below 0 (a bucket tips
+             about the corner it leans on)
+  [[body]]   a rigid body the water moves: min, max (a box) or centre, radius (a disc), and
+             density (kg/m^3); the water inside it at the start is not created
   [emitter]  position, velocity, width, start, stop (optional: a stream pouring in)
   [params]   any name of the parameter table (taichi_sph/registry.py: PARAMETERS); checked
              when a run is built from the scene, where every method's parameters are known
@@ -14,6 +23,8 @@ A scene file has a top-level `name` and `description` and these tables (SI units
 import math
 from dataclasses import dataclass, field, replace
 from pathlib import Path
+
+import numpy as np
 
 from .errors import ConfigError
 from .params import CORE, suggest
@@ -30,6 +41,19 @@ TABLE_KEYS = {
     "domain": {"size": "pair", "walls": bool},
     "fluid": {"min": "pair", "max": "pair", "centre": "pair", "radii": "pair", "velocity": "pair"},
     "solid": {"min": "pair", "max": "pair"},
+    "motion": {
+        "solids": list,
+        "pivot": "pair",
+        "keys": list,
+        "rate": float,
+        "velocity": "pair",
+        "start": float,
+        "stop": float,
+        "limits": "pair",
+        "key_rate": float,
+        "pivot_clockwise": "pair",
+    },
+    "body": {"min": "pair", "max": "pair", "centre": "pair", "radius": float, "density": float},
     "emitter": {
         "position": "pair",
         "velocity": "pair",
@@ -43,6 +67,8 @@ REQUIRED = {
     "domain": ("size",),
     "fluid": (),
     "solid": ("min", "max"),
+    "motion": ("solids", "pivot"),
+    "body": ("density",),
     "emitter": ("position", "velocity", "width"),
     "render": (),
 }
@@ -132,6 +158,104 @@ def _fluid_block(table, source):
 
 
 @dataclass(frozen=True)
+class Disc:
+    """The disc about `centre` of `radius`."""
+
+    centre: tuple
+    radius: float
+
+    @property
+    def area(self):
+        return math.pi * self.radius**2
+
+    @property
+    def min(self):
+        return tuple(c - self.radius for c in self.centre)
+
+    @property
+    def max(self):
+        return tuple(c + self.radius for c in self.centre)
+
+    def overlaps(self, box):
+        return Ellipse(self.centre, (self.radius, self.radius)).overlaps(box)
+
+    def contains(self, x):
+        return ((x - np.asarray(self.centre)) ** 2).sum(axis=1) < self.radius**2
+
+
+@dataclass(frozen=True)
+class Body:
+    """A rigid body the water moves: a Box or a Disc of `density` (kg/m^3)."""
+
+    shape: object
+    density: float
+
+    @property
+    def mass(self):
+        """kg per m of depth."""
+        return self.density * self.shape.area
+
+    @property
+    def centre(self):
+        return tuple(0.5 * (a + b) for a, b in zip(self.shape.min, self.shape.max))
+
+    @property
+    def inertia(self):
+        """kg m^2 per m of depth, about the centre: M (w^2 + h^2) / 12, or M R^2 / 2."""
+        if isinstance(self.shape, Disc):
+            return 0.5 * self.mass * self.shape.radius**2
+        w, h = (b - a for a, b in zip(self.shape.min, self.shape.max))
+        return self.mass * (w * w + h * h) / 12.0
+
+    def clear_of(self, x, margin):
+        """Mask of the points x (n, 2) at least `margin` outside the body."""
+        s = self.shape
+        if isinstance(s, Disc):
+            return ((x - np.asarray(s.centre)) ** 2).sum(axis=1) >= (s.radius + margin) ** 2
+        return ~((x > np.array(s.min) - margin) & (x < np.array(s.max) + margin)).all(axis=1)
+
+
+@dataclass(frozen=True)
+class Motion:
+    """A rigid group of the scene's solids moved by a prescribed motion (and, in the window,
+    by the tilt keys): x' = pivot + R(angle) (x - pivot) + offset."""
+
+    solids: tuple  # indices into Scene.solids (0 = the first)
+    pivot: tuple
+    pivot_clockwise: tuple | None = None  # the pivot while the angle is below 0 (None: pivot)
+    keys: tuple = ()  # (t s, angle rad, dx m, dy m), times increasing
+    rate: float = 0.0  # rad/s between start and stop
+    velocity: tuple = (0.0, 0.0)  # m/s between start and stop
+    start: float = 0.0
+    stop: float = math.inf
+    limits: tuple = (-math.pi, math.pi)  # rad
+    key_rate: float = math.radians(30.0)  # rad/s: the window's tilt keys
+
+    def prescribed(self, t):
+        """(angle without the limits, (dx, dy)) at time t: the key frames plus the rates."""
+        angle, dx, dy = 0.0, 0.0, 0.0
+        if self.keys:
+            times = [k[0] for k in self.keys]
+            angle, dx, dy = (np.interp(t, times, [k[j] for k in self.keys]) for j in (1, 2, 3))
+        span = min(max(t - self.start, 0.0), self.stop - self.start)
+        return angle + self.rate * span, (dx + self.velocity[0] * span, dy + self.velocity[1] * span)
+
+    def place(self, x, angle, offset):
+        """The points x (n, 2) of the group at rest moved to `angle` and `offset`."""
+        pivot = np.asarray(self.pivot if angle >= 0 or self.pivot_clockwise is None
+                           else self.pivot_clockwise)  # fmt: skip
+        c, s = math.cos(angle), math.sin(angle)
+        r = np.asarray(x, np.float64) - pivot
+        return pivot + np.stack([c * r[:, 0] - s * r[:, 1], s * r[:, 0] + c * r[:, 1]], 1) + offset
+
+    def horizon(self):
+        """The last time the prescribed motion changes."""
+        last = self.keys[-1][0] if self.keys else 0.0
+        moves = self.rate != 0.0 or self.velocity != (0.0, 0.0)
+        return max(last, self.stop if moves else 0.0)
+
+
+@dataclass(frozen=True)
 class Emitter:
     """A nozzle of the given width pouring a stream at `velocity` between `start` and `stop`."""
 
@@ -155,6 +279,8 @@ class Scene:
     fluid: tuple  # of (Box or Ellipse, velocity)
     solids: tuple  # of Box
     emitter: Emitter | None
+    motions: tuple = ()  # of Motion
+    bodies: tuple = ()  # of Body
     params: dict = field(default_factory=dict)  # as the file gives them, checked by the run
     source: str = "scene"  # the file (or "scene"), for error messages
     render_size: tuple = (480, 360)
@@ -192,6 +318,8 @@ class Scene:
         domain = _table(data["domain"], "domain", source)
         fluid = [_table(t, "fluid", source) for t in _list(data, "fluid", source)]
         solids = [_table(t, "solid", source) for t in _list(data, "solid", source)]
+        motions = [_table(t, "motion", source) for t in _list(data, "motion", source)]
+        bodies = [_table(t, "body", source) for t in _list(data, "body", source)]
         emitter = _table(data["emitter"], "emitter", source) if "emitter" in data else None
         render = _table(data["render"], "render", source) if "render" in data else {}
         params = data.get("params", {})
@@ -204,6 +332,8 @@ class Scene:
             walls=domain.get("walls", True),
             fluid=tuple((_fluid_block(t, source), t.get("velocity", (0.0, 0.0))) for t in fluid),
             solids=tuple(Box(t["min"], t["max"]) for t in solids),
+            motions=tuple(_motion(t, len(solids), f"{source}: [[motion]]") for t in motions),
+            bodies=tuple(_body(t, f"{source}: [[body]] {k + 1}") for k, t in enumerate(bodies)),
             emitter=Emitter(**{"start": 0.0, "stop": math.inf, **emitter})
             if emitter is not None
             else None,
@@ -233,6 +363,8 @@ class Scene:
                     )
         for solid in self.solids:
             _check_box(solid, inside, f"{source}: solid {solid.min}..{solid.max}")
+        self._validate_motions(source)
+        self._validate_bodies(source)
         if self.emitter is not None:
             e = self.emitter
             if not (0 < e.position[0] < w and 0 < e.position[1] < h):
@@ -254,6 +386,58 @@ class Scene:
                 f"{source}: render.size {self.render_size} must be between 16 and 4096 pixels"
             )
 
+    @property
+    def static_solids(self):
+        """The solids no [[motion]] moves, in scene order."""
+        moving = {k for m in self.motions for k in m.solids}
+        return tuple(box for k, box in enumerate(self.solids) if k not in moving)
+
+    def _validate_motions(self, source):
+        """No solid in two motions; every solid stays inside the domain through its motion
+        (sampled over its prescribed times, at every angle its limits allow)."""
+        seen, (w, h) = set(), self.domain
+        for motion in self.motions:
+            if seen & set(motion.solids):
+                raise ConfigError(f"{source}: a solid is in two [[motion]] groups")
+            seen |= set(motion.solids)
+            corners = np.array([(x, y) for k in motion.solids for x in
+                                (self.solids[k].min[0], self.solids[k].max[0])
+                                for y in (self.solids[k].min[1], self.solids[k].max[1])])  # fmt: skip
+            if math.isinf(motion.stop) and motion.velocity != (0.0, 0.0):
+                raise ConfigError(
+                    f"{source}: [[motion]] of solids {[k + 1 for k in motion.solids]} "
+                    "translates with no stop: it would leave the domain"
+                )
+            times = np.linspace(0.0, motion.horizon(), 201)
+            for t in np.concatenate([times, [k[0] for k in motion.keys]]):
+                angle, offset = motion.prescribed(t)
+                low, high = motion.limits
+                for a in (min(max(angle, low), high), *np.linspace(low, high, 37)):
+                    x = motion.place(corners, a, offset)
+                    if (x < -1e-9).any() or (x > np.array([w, h]) + 1e-9).any():
+                        raise ConfigError(
+                            f"{source}: [[motion]] of solids {[k + 1 for k in motion.solids]} "
+                            f"carries a solid out of the domain (at {math.degrees(a):.0f} "
+                            f"degrees, t = {t:.2f} s): narrow its limits or move its pivot"
+                        )
+
+    def _validate_bodies(self, source):
+        """Each body inside the domain, off every solid and every other body."""
+        w, h = self.domain
+        for k, body in enumerate(self.bodies):
+            name = f"{source}: body {k + 1}"
+            s = body.shape
+            if isinstance(s, Box):
+                _check_box(s, Box((0.0, 0.0), (w, h)), name)
+            elif min(s.min) < 0 or s.max[0] > w or s.max[1] > h:
+                raise ConfigError(f"{name} is not inside the domain {self.domain}")
+            for j, solid in enumerate(self.solids):
+                if s.overlaps(solid):
+                    raise ConfigError(f"{name} overlaps solid {j + 1} {solid.min}..{solid.max}")
+            for j, other in enumerate(self.bodies[:k]):
+                if _bodies_overlap(body, other):
+                    raise ConfigError(f"{name} overlaps body {j + 1}")
+
     def fluid_area(self, duration):
         """Area of water the scene holds by `duration`: its blocks plus what the emitter pours."""
         area = sum(box.area for box, _ in self.fluid)
@@ -261,6 +445,77 @@ class Scene:
             e = self.emitter
             area += e.width * e.speed * max(0.0, min(e.stop, duration) - e.start)
         return area
+
+
+def _motion(table, solid_count, where):
+    """A [[motion]] table as a Motion (angles in the file in degrees)."""
+    solids = table["solids"]
+    if not solids or not all(
+        isinstance(k, int) and not isinstance(k, bool) and 1 <= k <= solid_count for k in solids
+    ):
+        raise ConfigError(
+            f"{where} solids = {solids!r} must list solids by number, 1 to {solid_count}"
+        )
+    if len(set(solids)) != len(solids):
+        raise ConfigError(f"{where} solids = {solids!r} lists a solid twice")
+    keys = []
+    for key in table.get("keys", []):
+        if not (isinstance(key, list) and len(key) == 4 and all(
+            isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+            for v in key
+        )):  # fmt: skip
+            raise ConfigError(f"{where} keys: {key!r} must be [t, angle, dx, dy] (s, degrees, m)")
+        keys.append((float(key[0]), math.radians(key[1]), float(key[2]), float(key[3])))
+    if any(b[0] <= a[0] for a, b in zip(keys, keys[1:])) or (keys and keys[0][0] < 0):
+        raise ConfigError(f"{where} keys: the times must start at 0 or later and increase")
+    low, high = table.get("limits", (-180.0, 180.0))
+    if not -180.0 <= low <= 0.0 <= high <= 180.0:
+        raise ConfigError(
+            f"{where} limits = {[low, high]} must hold 0 and lie within -180 to 180 degrees"
+        )
+    start, stop = table.get("start", 0.0), table.get("stop", math.inf)
+    if stop <= start or start < 0:
+        raise ConfigError(f"{where} needs 0 <= start < stop (s)")
+    key_rate = table.get("key_rate", 30.0)
+    if not 0.0 <= key_rate <= 360.0:
+        raise ConfigError(f"{where} key_rate = {key_rate:g} must be 0 to 360 degrees/s")
+    return Motion(
+        solids=tuple(k - 1 for k in solids),
+        pivot=table["pivot"],
+        pivot_clockwise=table.get("pivot_clockwise"),
+        keys=tuple(keys),
+        rate=math.radians(table.get("rate", 0.0)),
+        velocity=table.get("velocity", (0.0, 0.0)),
+        start=start,
+        stop=stop,
+        limits=(math.radians(low), math.radians(high)),
+        key_rate=math.radians(key_rate),
+    )
+
+
+def _body(table, where):
+    """A [[body]] table as a Body: a box (min, max) or a disc (centre, radius)."""
+    box, disc = {"min", "max"} & table.keys(), {"centre", "radius"} & table.keys()
+    if (box and disc) or (box != {"min", "max"} and disc != {"centre", "radius"}):
+        raise ConfigError(f"{where} needs min and max (a box) or centre and radius (a disc)")
+    if not table["density"] > 0:
+        raise ConfigError(f"{where} density = {table['density']:g} must be positive (kg/m^3)")
+    if disc:
+        if not table["radius"] > 0:
+            raise ConfigError(f"{where} radius = {table['radius']:g} must be positive")
+        return Body(Disc(table["centre"], table["radius"]), table["density"])
+    return Body(Box(table["min"], table["max"]), table["density"])
+
+
+def _bodies_overlap(a, b):
+    """Whether two bodies' shapes meet (boxes by their extents, a disc by its nearest point)."""
+    if isinstance(a.shape, Box) and isinstance(b.shape, Box):
+        return a.shape.overlaps(b.shape)
+    if isinstance(a.shape, Disc) and isinstance(b.shape, Disc):
+        d = math.dist(a.shape.centre, b.shape.centre)
+        return d < a.shape.radius + b.shape.radius
+    disc, box = (a.shape, b.shape) if isinstance(a.shape, Disc) else (b.shape, a.shape)
+    return disc.overlaps(box)
 
 
 def available():

@@ -29,7 +29,7 @@ class Context:
     kernels: object  # kernels.SmoothingKernels
     neighbours: object  # neighbours.NeighbourList of the fluid
     fluid_grid: object  # grid.NeighbourGrid of the fluid (re-binned with the lists)
-    boundary_grid: object  # grid.NeighbourGrid of the walls (binned once)
+    boundary_grid: object  # grid.WallGrids: the static walls' (binned once) and the moving ones'
     guard: object  # boundary.guard.WallGuard
     domain: tuple  # (w, h) m: the box [0, w] x [0, h]
     packing: str  # the start lattice ("hexagonal" or "square"), on which kernel sums are calibrated
@@ -40,6 +40,7 @@ class Context:
         bool  # the arch is a CPU: serial loops (sorts, batches) are cheap and reproducible there
     )
     layout: dict  # the parameters that fix the layout (ParameterTable.layout_names), as built
+    moving: object = None  # boundary.moving.MovingWalls where the scene moves walls or bodies
 
     def __post_init__(self):
         self.has_boundary = self.boundary.count > 0
@@ -48,6 +49,11 @@ class Context:
         # rounds the density ratio differently (fast math), which a square drop's shape
         # after 0.5 s is sensitive to (measured: roundness 0.74 instead of 0.76)
         self.physics = Coefficients("gravity", "rest_density")
+
+    @property
+    def has_moving(self):
+        """Whether the scene has moving walls or bodies (boundary/moving.py)."""
+        return self.moving is not None
 
     @property
     def gravity(self):

@@ -51,16 +51,17 @@ class NeighbourGrid:
         self.place(x, n)
 
     @ti.func
-    def place(self, x: ti.template(), n):
-        """The loops of `bin`, callable at the top level of another kernel (one launch less);
-        n = 0 leaves the grid as it was, so a step that keeps its lists skips the sort."""
+    def place(self, x: ti.template(), n, first: ti.template() = 0):
+        """The loops of `bin` (over x[first:first + n]), callable at the top level of another
+        kernel (one launch less); n = 0 leaves the grid as it was, so a step that keeps its
+        lists skips the sort."""
         cells = ti.select(n > 0, self.nx * self.ny, 0)
         for c in range(cells):
             self.cell_count[c] = 0
         if ti.static(self.serial):
             ti.loop_config(serialize=True)
             for p in range(n):
-                cell = self._cell_index(x[p])
+                cell = self._cell_index(x[first + p])
                 self.particle_cell[p] = cell
                 self.destination[p] = self.cell_count[cell]
                 self.cell_count[cell] += 1
@@ -71,7 +72,7 @@ class NeighbourGrid:
                 )  # cell_start[0] stays 0
         else:
             for p in range(n):
-                cell = self._cell_index(x[p])
+                cell = self._cell_index(x[first + p])
                 self.particle_cell[p] = cell
                 self.destination[p] = ti.atomic_add(self.cell_count[cell], 1)
             self._blocked_scan(cells)
@@ -117,4 +118,50 @@ class NeighbourGrid:
             for j in range(
                 self.cell_start[row * self.nx + first], self.cell_start[row * self.nx + last + 1]
             ):
-                task(i, j, ret)
+                task(i, self._point(j), ret)
+
+    @ti.func
+    def _point(self, k):
+        """The index of the k-th binned point (points stored in cell order: k itself)."""
+        return k
+
+
+@ti.data_oriented
+class IndexedGrid(NeighbourGrid):
+    """A NeighbourGrid of points that keep their own order, x[first:first + capacity] (the
+    moving walls, whose index says which body they belong to): binning writes the cell order
+    into `order` instead of moving the points, and a query reads through it."""
+
+    def __init__(self, origin, extent, cell_size, first, capacity, serial=True):
+        super().__init__(origin, extent, cell_size, capacity, serial)
+        self.first = int(first)
+        self.order = ti.field(ti.i32, shape=max(1, self.capacity))
+
+    @ti.func
+    def rebin(self, x: ti.template(), live):
+        """Bin the points where they are now (live = 0: leave the grid as it is)."""
+        n = ti.select(live > 0, self.capacity, 0)
+        self.place(x, n, self.first)
+        for p in range(n):
+            self.order[self.destination[p]] = self.first + p
+
+    @ti.func
+    def _point(self, k):
+        return self.order[k]
+
+
+@ti.data_oriented
+class WallGrids:
+    """The static walls' grid and, where a scene has them, the moving walls' (an IndexedGrid),
+    queried as one."""
+
+    def __init__(self, static, moving=None):
+        self.static, self.moving = static, moving
+        self.has_moving = moving is not None
+
+    @ti.func
+    def for_each_neighbour(self, i, xi, task: ti.template(), ret: ti.template()):
+        """task(i, b, ret) for every wall particle b in the 3 x 3 cells around xi, of both."""
+        self.static.for_each_neighbour(i, xi, task, ret)
+        if ti.static(self.has_moving):
+            self.moving.for_each_neighbour(i, xi, task, ret)

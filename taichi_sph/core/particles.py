@@ -1,4 +1,4 @@
-"""Particle storage: Taichi fields for the fluid (with a free pool) and the static walls.
+"""Particle storage: Taichi fields for the fluid (with a free pool) and the walls.
 
 Fluid arrays are double-buffered: the force pass reads (x, v) and writes the moved
 particles to (x_next, v_next); the next step's counting sort scatters them back into
@@ -113,14 +113,18 @@ class FluidParticles:
 
 @ti.data_oriented
 class BoundaryParticles:
-    """Static wall particles (boundary/sampling.py), each with the kernel mass of the fluid it
-    stands in for and the index of the solid it belongs to; a boundary method gives them their
-    pressure."""
+    """Wall particles (boundary/sampling.py), each with the kernel mass of the fluid it stands
+    in for, the index of the solid it belongs to and its velocity (0 for a static wall); a
+    boundary method gives them their pressure. The first `static_count` never move and are
+    stored in their grid's cell order (`sort_into`); the rest belong to moving groups and keep
+    their order (boundary/moving.py moves them)."""
 
-    def __init__(self, positions, masses, solids):
+    def __init__(self, positions, masses, solids, static_count=None):
         self.count = len(positions)
+        self.static_count = self.count if static_count is None else int(static_count)
         size = max(1, self.count)
         self.x = ti.Vector.field(2, ti.f32, shape=size)
+        self.v = ti.Vector.field(2, ti.f32, shape=size)
         self.mass = ti.field(ti.f32, shape=size)
         self.solid = ti.field(ti.i32, shape=size)
         self.positions = np.asarray(positions, np.float32)
@@ -128,15 +132,21 @@ class BoundaryParticles:
         self.solids = np.asarray(solids, np.int32)
 
     def sort_into(self, grid):
-        """Bin once into `grid` and store the particles in its cell order."""
+        """Bin the static walls once into `grid` and store them in its cell order (the moving
+        ones after them, as given)."""
         if self.count == 0:
             return
-        raw = ti.Vector.field(2, ti.f32, shape=self.count)
-        raw.from_numpy(self.positions)
-        grid.bin(raw, self.count)
-        order = grid.destination.to_numpy()[: self.count]
-        x, m, solid = (np.empty_like(a) for a in (self.positions, self.masses, self.solids))
-        x[order], m[order], solid[order] = self.positions, self.masses, self.solids
+        x, m, solid = (a.copy() for a in (self.positions, self.masses, self.solids))
+        ns = self.static_count
+        if ns:
+            raw = ti.Vector.field(2, ti.f32, shape=ns)
+            raw.from_numpy(self.positions[:ns])
+            grid.bin(raw, ns)
+            order = grid.destination.to_numpy()[:ns]
+            x[order], m[order], solid[order] = (
+                a[:ns] for a in (self.positions, self.masses, self.solids)
+            )
         self.x.from_numpy(x)
         self.mass.from_numpy(m)
         self.solid.from_numpy(solid)
+        self.v.fill(0.0)

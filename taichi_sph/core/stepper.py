@@ -32,7 +32,7 @@ from dataclasses import dataclass
 
 import taichi as ti
 
-from .timestep import STEPS, BodyForceLimit, Clock
+from .timestep import ELAPSED, STEPS, BodyForceLimit, Clock
 
 # Past this the run has blown up, whatever the solver (weakly compressible means a few percent).
 DENSITY_RATIO_LIMIT = 1.5
@@ -104,7 +104,8 @@ class Stepper:
 
     def limits(self, forces):
         """The time-step limits of a step with `forces`, in the clock's binding order."""
-        return (self.solver, *self.solver.more_limits, self.body_force, *forces.limits)
+        moving = (self.context.moving,) if self.context.has_moving else ()
+        return (self.solver, *self.solver.more_limits, self.body_force, *moving, *forces.limits)
 
     def broken_rule(self, stats, params):
         """(quantity, what happened) where a batch's statistics show a blown-up run, else
@@ -175,6 +176,7 @@ class Stepper:
                 self._blocks(blocks, iteration, iterates, live, dt, forces)
                 if ti.static(iterates):
                     iteration.run_serially(live, dt, forces)
+            self._move_walls(live, dt, forces)
             self._end_step()
 
     @ti.kernel
@@ -199,6 +201,7 @@ class Stepper:
         ):  # the k-th, unrolled
             self._blocks(blocks, iteration, iterates, live, self.step_dt[None], forces)
         if ti.static(last):
+            self._move_walls(live, self.step_dt[None], forces)
             self._end_step()
 
     @ti.kernel
@@ -247,6 +250,12 @@ class Stepper:
         self.solver.densities(live, dt)
         forces.prepare(live)
         return live
+
+    @ti.func
+    def _move_walls(self, live, dt, forces: ti.template()):
+        """The moving walls and bodies after the fluid's step (boundary/moving.py)."""
+        if ti.static(self.context.has_moving):
+            self.context.moving.after_step(live, dt, self.clock.state[ELAPSED], self.solver, forces)
 
     @ti.func
     def _end_step(self):

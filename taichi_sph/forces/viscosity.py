@@ -12,7 +12,7 @@ from .drag import laplacian_drag
 @ti.data_oriented
 class Viscosity_Mueller2003(Force):
     """a_i = mu / rho_i sum_j m_j (v_j - v_i) / rho_j lap W_ij (eq. 10, with its 2D constant
-    40 / (pi h^5)); walls add a no-slip drag, the same term with v_b = 0."""
+    40 / (pi h^5)); walls add a no-slip drag, the same term with v_b the wall's velocity."""
 
     PARAMS = {
         "viscosity": Param(
@@ -38,7 +38,8 @@ class Viscosity_Mueller2003(Force):
     def wall_pair(self, i, b, x_ib, r2, r, rho_b):
         fluid, mb = self.context.fluid, self.context.boundary.mass[b]
         mu, kernels = self.c.dynamic_viscosity[None], self.context.kernels
-        return -(mu * mb / (fluid.rho[i] * rho_b) * kernels.viscosity_laplacian(r) * fluid.v[i])
+        v_ib = fluid.v[i] - self.context.boundary.v[b]
+        return -(mu * mb / (fluid.rho[i] * rho_b) * kernels.viscosity_laplacian(r) * v_ib)
 
     @ti.pyfunc
     def time_step_limit(self, smoothing_length, max_speed, max_acceleration):

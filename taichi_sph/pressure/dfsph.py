@@ -377,9 +377,9 @@ class TimeStepDFSPH(PressureSolver):
     # --- the stages ---------------------------------------------------------------------------
     @ti.func
     def _divergence_source(self, i, dt):
-        """d_i = (1/rho0) D rho_i / Dt = sum_j V (v_i - v_j) . grad W_ij (walls at rest), and
+        """d_i = (1/rho0) D rho_i / Dt = sum_j V (v_i - v_j) . grad W_ij (+ the walls'), and
         the warm start of the divergence solve where the fluid is being compressed."""
-        d = self._density_rate(i, self.context.fluid.v)
+        d = self._density_rate(i, self.context.fluid.v, True)
         self.source[i] = d
         compressing = d > 0.0 and self.neighbour_count[i] >= NEIGHBOUR_MINIMUM
         self.p_rho2[i] = ti.select(
@@ -409,7 +409,7 @@ class TimeStepDFSPH(PressureSolver):
             for i in range(n):
                 rho_star = ctx.fluid.rho[i] / ctx.physics.rest_density[
                     None
-                ] + dt * self._density_rate(i, self.v_star)
+                ] + dt * self._density_rate(i, self.v_star, True)
                 self.source[i] = rho_star
                 # compressed, or at rest to within the tolerance: a lattice at rest density has
                 # rho* = 1 to rounding, and half of it would lose its hydrostatic pressure
@@ -479,7 +479,7 @@ class TimeStepDFSPH(PressureSolver):
             self.accel[i] = self._pressure_acceleration(i, not divergence)
         self.residual[None] = 0.0
         for i in range(n):
-            change = self._density_rate(i, self.accel)
+            change = self._density_rate(i, self.accel, False)
             p_old = self.p_rho2[i]
             r = 0.0
             if ti.static(divergence):
@@ -525,11 +525,12 @@ class TimeStepDFSPH(PressureSolver):
         return self.gradient_correction * a
 
     @ti.func
-    def _density_rate(self, i, u: ti.template()):
-        """sum_j V (u_i - u_j) . grad W_ij + u_i . sum_b V_b grad W_ib: the rate of change of
-        rho_i / rho0 under the velocity field u (walls at rest)."""
+    def _density_rate(self, i, u: ti.template(), velocity: ti.template()):
+        """sum_j V (u_i - u_j) . grad W_ij + sum_b V_b (u_i - u_b) . grad W_ib: the rate of
+        change of rho_i / rho0 under the field u, the walls moving with their velocity where u
+        is a `velocity` (else the solve's accelerations, which the walls do not share)."""
         u_i = u[i]
-        rate = self.walls.density_rate(i, u_i)
+        rate = self.walls.density_rate(i, u_i, velocity)
         for m in range(self.pair_count[i]):
             rate += (u_i - u[self.pair[i, m]]).dot(self.pair_gradient[i, m])
         return rate

@@ -254,7 +254,8 @@ class TimeStepWCSPH(PressureSolver):
             r = ti.sqrt(r2)
             rho_i, rho_b = fluid.rho[i], walls.rho[b]
             pressure = fluid.p[i] / rho_i**2 + walls.p[b] / rho_b**2
-            pressure += self._artificial_viscosity(x_ib, r2, fluid.v[i], rho_i + rho_b)
+            v_ib = fluid.v[i] - ctx.boundary.v[b]  # a moving wall's velocity (0 at rest)
+            pressure += self._artificial_viscosity(x_ib, r2, v_ib, rho_i + rho_b)
             gradient = kernels.spiky_gradient(x_ib, r)
             a -= self.gradient_correction * ctx.boundary.mass[b] * pressure * gradient
             a += forces.wall_pair(i, b, x_ib, r2, r, rho_b)

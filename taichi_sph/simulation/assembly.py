@@ -7,10 +7,11 @@ import math
 
 from .. import registry
 from ..boundary.guard import WallGuard
+from ..boundary.moving import MovingWalls
 from ..boundary.sampling import sample_boundaries, wall_band
 from ..config import runtime
 from ..core.context import Context
-from ..core.grid import NeighbourGrid
+from ..core.grid import IndexedGrid, NeighbourGrid, WallGrids
 from ..core.kernels import SmoothingKernels
 from ..core.neighbours import NeighbourList
 from ..core.particles import BoundaryParticles, FluidParticles
@@ -25,9 +26,7 @@ LIST_ROOM = 2.0
 def build_context(scene, params, layout):
     """The particle sets, grids, lists and wall guard of `layout`: what every pass shares."""
     spacing, support = layout.spacing, layout.support_radius
-    walls_x, walls_volume, walls_solid = sample_boundaries(
-        scene.domain, scene.walls, scene.solids, spacing, support
-    )
+    walls = sample_boundaries(scene, spacing, support)
     band = wall_band(spacing, support) if scene.walls else 0.0
     w, h = scene.domain
     # the lists' skin suits the solver the scene is built with (a live switch keeps it)
@@ -35,18 +34,22 @@ def build_context(scene, params, layout):
     skin = solver.LIST_SKIN * support
     fluid = FluidParticles(layout.capacity)
     boundary = BoundaryParticles(
-        walls_x, walls_volume * layout.kernel_mass / spacing**2, walls_solid
+        walls.x, walls.volume * layout.kernel_mass / spacing**2, walls.solid, walls.static_count
     )
     serial = runtime.on_cpu()
     fluid_grid = NeighbourGrid((0.0, 0.0), (w, h), support + skin, layout.capacity, serial)
-    boundary_grid = NeighbourGrid(
-        (-band, -band), (w + 2 * band, h + 2 * band), support, boundary.count, serial
-    )
-    boundary.sort_into(boundary_grid)
+    origin, extent = (-band, -band), (w + 2 * band, h + 2 * band)
+    static_grid = NeighbourGrid(origin, extent, support, walls.static_count, serial)
+    boundary.sort_into(static_grid)
+    moving_grid = None
+    if walls.groups:
+        moving = boundary.count - walls.static_count
+        moving_grid = IndexedGrid(origin, extent, support, walls.static_count, moving, serial)
     reach = support + skin
     slots = 8 * math.ceil((LIST_ROOM * math.pi * (reach / spacing) ** 2 + 8) / 8)  # a multiple of 8
     neighbours = NeighbourList(fluid.x, fluid_grid, fluid.capacity, reach, skin, slots)
-    return Context(
+    guard = WallGuard(scene.domain, scene.static_solids)
+    context = Context(
         spacing=spacing,
         support_radius=support,
         mass=layout.mass,
@@ -57,14 +60,17 @@ def build_context(scene, params, layout):
         kernels=SmoothingKernels(support),
         neighbours=neighbours,
         fluid_grid=fluid_grid,
-        boundary_grid=boundary_grid,
-        guard=WallGuard(scene.domain, scene.solids),
+        boundary_grid=WallGrids(static_grid, moving_grid),
+        guard=guard,
         domain=tuple(scene.domain),
         packing=params["packing"],
         lattice_steps=layout.lattice_steps,
         serial=serial,
         layout={name: params[name] for name in registry.PARAMETERS.layout_names()},
     )
+    if walls.groups:
+        context.moving = MovingWalls(context, walls.groups, moving_grid, guard, scene.walls)
+    return context
 
 
 class Methods:

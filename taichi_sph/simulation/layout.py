@@ -49,6 +49,11 @@ class Layout:
         # a particle short: its pitch times its row is 0.9 % more than a particle's share)
         water = sum(box.area for box, _ in scene.fluid)
         mass = rho0 * (water / len(start_x) if len(start_x) else spacing * spacing)
+        if scene.bodies and len(start_x):  # the water a body displaces is not created
+            clear = np.ones(len(start_x), bool)
+            for body in scene.bodies:
+                clear &= body.clear_of(start_x, 0.5 * spacing)
+            start_x, start_v = start_x[clear], start_v[clear]
         kernel = kernel_mass(spacing, support, rho0, params["packing"])
         return cls(spacing, support, mass, kernel, start_x, start_v, steps, capacity)
 

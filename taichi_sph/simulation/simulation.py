@@ -75,7 +75,7 @@ class Simulation:
         self.layout = Layout.of(scene, self.params)
         self._context = build_context(scene, self.params, self.layout)
         self._methods = Methods(self._context)
-        self._loads = WallLoads(self._context, solid_names(scene.walls, scene.solids))
+        self._loads = WallLoads(self._context, solid_names(scene))
         self.reset()
 
     @classmethod
@@ -113,6 +113,8 @@ class Simulation:
         fluid.clear()
         fluid.append(start.start_x, start.start_v, self.params["rest_density"])
         self._context.guard.hits[None] = 0
+        if self._context.has_moving:
+            self._context.moving.reset()
         self.binding_limit, self.dt = None, 0.0
         self.max_density_ratio, self.density_error = 1.0, 0.0
         self.max_speed = float(np.max(np.linalg.norm(start.start_v, axis=1), initial=0.0))
@@ -261,6 +263,8 @@ class Simulation:
         """One batch on the device; returns the steps it took. Raises SimulationDiverged."""
         started, forces = self.time, self._methods.forces(self.params)
         fluid, boundary = self._context.fluid, self._context.boundary
+        if self._context.has_moving:
+            self._context.moving.time0[None] = self.time
         self.stepper.run(fluid.count, boundary.count, max_steps, min(seconds, 1e30), forces)
         clock = self.stepper.clock.read()
         taken = int(clock["steps"])
@@ -345,6 +349,26 @@ class Simulation:
         friction, from the last step's pressures."""
         forces = self._methods.forces(self.params)
         return self._loads.forces(self._context.fluid.count, self.dt, self._solver, forces)
+
+    def bodies(self):
+        """The rigid bodies now, in scene order: a dict each with "x" (its centre of mass, m,
+        shape (2,)), "angle" (rad, anticlockwise from the scene's), "v" (m/s, shape (2,)) and
+        "omega" (rad/s)."""
+        return self._context.moving.bodies() if self._context.has_moving else []
+
+    def shapes(self):
+        """The moving solids and bodies where they are now, (k, 7) rows of (kind: 0 a box, 1 a
+        disc; centre x, y in m; angle in rad; half width, half height in m (a disc: radius
+        twice); 1 for a body, 0 for a moving solid), for drawing and placing water."""
+        if not self._context.has_moving:
+            return np.zeros((0, 7))
+        return self._context.moving.shapes()
+
+    def tilt(self, direction):
+        """The tilt keys: the scene's [[motion]] groups turn at their key_rate, anticlockwise
+        for direction 1, clockwise for -1, and stop for 0 (within their limits)."""
+        if self._context.has_moving:
+            self._context.moving.set_tilt(direction)
 
     def state(self):
         """NumPy arrays of the fluid particles in id order: x (N, 2) m, v (N, 2) m/s,

@@ -1,0 +1,453 @@
+"""Moving walls and rigid bodies: the boundary particles of the moving groups (a [[motion]]'s
+solids, each [[body]]), moved as rigid groups once a step, after the fluid's.
+
+A group's particles sit at x = P + R(angle) (x0 - P) + d, x0 where the scene puts them, P its
+pivot (a body's: its centre of mass at the start; a motion may have a second pivot for
+clockwise tilts, so a bucket tips about the corner it leans on) and d its offset; they move at
+v = d' + omega x (x - P - d), which both solvers' wall terms read (the walls' share of the
+density rate, the viscosity's drag).
+
+Per step, after the solver has moved the fluid (`after_step`):
+1. The water's force and torque on each body: F = -sum_i m_i sum_(b in body) a_ib and
+   T = -sum (x_b - c) x m_i a_ib, from the solver's wall accelerations of the step (Akinci
+   et al. 2012, section 4: the boundary particles' forces summed over a rigid body, as
+   SPlisHSPlasH's addForce / addTorque; boundary/loads.py sums the same per solid), so the
+   water's momentum change and the body's are equal and opposite.
+2. Prescribed motions take their pose at the step's end (key frames, rates, the tilt keys,
+   within the limits); bodies take v += dt (F / M + g), omega += dt T / I (symplectic Euler).
+3. Contacts: a body's particles (radius half a spacing) against the domain's faces, the
+   static solids, the moving solids and the other bodies, as sequential impulses (Catto 2005,
+   "Iterative dynamics with temporal coherence"): no approach at a contact, a push-out of
+   `CONTACT_BIAS` of the overlap a step, Coulomb friction `FRICTION`.
+4. Bodies move; the particles follow; the moving walls' grid is binned again.
+5. The guard: a fluid particle whose move ended inside a moving shape is stopped at the face
+   it crossed, in the shape's own frame (the move from its old pose to its new one), and
+   loses its speed into the shape (boundary/guard.py does the same for the static solids).
+
+Departure from Adami et al. 2012 and from the hydrostatic mirror of akinci2012.py: the wall
+pressure's hydrostatic part takes g, not g - a_wall (the walls' acceleration is small next to
+g in every scene shipped).
+"""
+
+import math
+
+import numpy as np
+import taichi as ti
+
+from ..core.timestep import NO_LIMIT
+
+CONTACT_BIAS = 0.2  # of the overlap pushed out a step (Baumgarte)
+FRICTION = 0.4  # Coulomb, body on wall and body on body
+WALL_CFL = 0.4  # dt <= WALL_CFL spacing / the fastest wall particle
+SWEEPS = 3  # of the contacts a step
+MOST_KEYS = 64
+
+
+@ti.data_oriented
+class MovingWalls:
+    """The moving groups of boundary/sampling.py's Boundaries, on the device."""
+
+    limit_name = "moving walls"
+
+    def __init__(self, context, groups, grid, static_boxes, walls):
+        self.context, self.groups, self.grid = context, tuple(groups), grid
+        self.walls = bool(walls)  # the domain's faces stop bodies
+        self.first = context.boundary.static_count
+        self.count = context.boundary.count - self.first
+        self.body_groups = tuple(k for k, g in enumerate(self.groups) if g.motion is None)
+        self.motion_groups = tuple(k for k, g in enumerate(self.groups) if g.motion is not None)
+        self.radius = 0.5 * context.spacing  # a wall particle's reach, for the contacts
+        gc = max(1, len(self.groups))
+        vec, scalar = (lambda: ti.Vector.field(2, ti.f32, shape=gc)), (
+            lambda: ti.field(ti.f32, shape=gc)
+        )
+        self.angle, self.omega, self.offset, self.velocity = scalar(), scalar(), vec(), vec()
+        self.last_angle, self.last_offset = scalar(), vec()
+        self.pivot, self.pivot_clockwise = vec(), vec()
+        self.mass, self.inertia = scalar(), scalar()
+        self.force, self.torque = vec(), scalar()
+        self.tilt, self.tilt_rate = scalar(), scalar()  # the window's keys: angle, rad/s
+        self.low, self.high = scalar(), scalar()
+        self.rate, self.translation = scalar(), vec()  # of a motion, between start and stop
+        self.start, self.stop = scalar(), scalar()
+        self.keys = ti.Vector.field(4, ti.f32, shape=(gc, MOST_KEYS))
+        self.key_count = ti.field(ti.i32, shape=gc)
+        self.time0 = ti.field(ti.f32, shape=())  # the batch's start, s
+        self.max_speed = ti.field(ti.f32, shape=())
+        n = max(1, self.count)
+        self.rest = ti.Vector.field(2, ti.f32, shape=n)
+        self.group = ti.field(ti.i32, shape=n)
+        shapes = [(k, *shape) for k, g in enumerate(self.groups) for shape in g.shapes]
+        self.shape_count = len(shapes)
+        sc = max(1, self.shape_count)
+        self.shape_group = ti.field(ti.i32, shape=sc)
+        self.shape_kind = ti.field(ti.i32, shape=sc)  # 0 a box, 1 a disc
+        self.shape_centre, self.shape_half = (ti.Vector.field(2, ti.f32, shape=sc) for _ in "ab")
+        self.body_ranges = tuple((g.first, g.first + g.count, k) for k, g in enumerate(self.groups)
+                                 if g.motion is None)  # fmt: skip
+        self.static_boxes = static_boxes  # the guard's fields (box_min, box_max, count, has_solids)
+        self._upload(shapes)
+
+    def _upload(self, shapes):
+        for k, g in enumerate(self.groups):
+            self.pivot[k], self.pivot_clockwise[k] = g.pivot, g.pivot_clockwise
+            self.mass[k], self.inertia[k] = g.mass, g.inertia
+            m = g.motion
+            if m is not None:
+                self.low[k], self.high[k] = m.limits
+                self.rate[k], self.translation[k] = m.rate, m.velocity
+                self.start[k], self.stop[k] = m.start, min(m.stop, 1e30)
+                self.key_count[k] = len(m.keys)
+                if len(m.keys) > MOST_KEYS:
+                    raise ValueError(f"a motion has more than {MOST_KEYS} key frames")
+                for j, key in enumerate(m.keys):
+                    self.keys[k, j] = key
+        if self.count:
+            rest = self.context.boundary.positions[self.first :]
+            self.rest.from_numpy(rest.astype(np.float32))
+            owner = np.zeros(self.count, np.int32)
+            for k, g in enumerate(self.groups):
+                owner[g.first - self.first : g.first - self.first + g.count] = k
+            self.group.from_numpy(owner)
+        for s, (k, kind, centre, half) in enumerate(shapes):
+            self.shape_group[s], self.shape_kind[s] = k, kind
+            self.shape_centre[s], self.shape_half[s] = centre, half
+
+    # --- set-up and commands ---------------------------------------------------------------
+    def reset(self):
+        """Every group back to its pose at t = 0, at rest; the grid binned."""
+        for field in (self.angle, self.omega, self.tilt, self.tilt_rate, self.torque):
+            field.fill(0.0)
+        for field in (self.offset, self.velocity, self.force):
+            field.fill(0.0)
+        self.time0[None] = 0.0
+        self._start()
+
+    @ti.kernel
+    def _start(self):
+        for k in ti.static(self.motion_groups):
+            angle, offset = self._prescribed(k, 0.0)
+            self.angle[k] = ti.math.clamp(angle, self.low[k], self.high[k])
+            self.offset[k] = offset
+        for k in range(self.angle.shape[0]):
+            self.last_angle[k], self.last_offset[k] = self.angle[k], self.offset[k]
+        self._place_particles_where(1)
+        self.grid.rebin(self.context.boundary.x, 1)
+
+    def set_tilt(self, direction):
+        """The tilt keys: every prescribed motion turns at its key rate, anticlockwise for
+        direction 1, clockwise for -1, not at all for 0."""
+        for k in self.motion_groups:
+            self.tilt_rate[k] = float(np.sign(direction)) * self.groups[k].motion.key_rate
+
+    def bodies(self):
+        """Each body's state, in scene order (Simulation.bodies)."""
+        angle, omega = self.angle.to_numpy(), self.omega.to_numpy()
+        offset, velocity, pivot = (f.to_numpy() for f in (self.offset, self.velocity, self.pivot))
+        return [
+            {
+                "x": (pivot[k] + offset[k]).astype(np.float64),
+                "angle": float(angle[k]),
+                "v": velocity[k].astype(np.float64),
+                "omega": float(omega[k]),
+            }
+            for k in self.body_groups
+        ]
+
+    def shapes(self):
+        """The moving shapes where they are now, as (kind, centre x, centre y, angle, half
+        width, half height, is a body) rows: for drawing and for placing new water."""
+        angle, offset = self.angle.to_numpy(), self.offset.to_numpy()
+        rows = []
+        for k, g in enumerate(self.groups):
+            pivot = np.array(g.pivot if angle[k] >= 0 else g.pivot_clockwise)
+            c, s = math.cos(angle[k]), math.sin(angle[k])
+            for kind, centre, half in g.shapes:
+                r = np.array(centre) - pivot
+                world = pivot + (c * r[0] - s * r[1], s * r[0] + c * r[1]) + offset[k]
+                rows.append((kind, *world, angle[k], *half, float(g.motion is None)))
+        return np.array(rows, np.float64).reshape(-1, 7)
+
+    # --- the step ---------------------------------------------------------------------------
+    @ti.pyfunc
+    def time_step_limit(self, smoothing_length, max_speed, max_acceleration):
+        """dt <= WALL_CFL spacing / the fastest wall particle of the last step."""
+        dt = NO_LIMIT
+        if self.max_speed[None] > 0.0:
+            dt = WALL_CFL * self.context.spacing / self.max_speed[None]
+        return dt
+
+    @ti.func
+    def after_step(self, live, dt, elapsed, solver: ti.template(), forces: ti.template()):
+        """Steps 1-5 of the module's docstring, after a step of dt ending at elapsed + dt
+        since the batch's start (live = 0: the batch is over, nothing moves)."""
+        for b in range(ti.select(live > 0, 1, 0)):
+            for k in range(self.angle.shape[0]):
+                self.force[k], self.torque[k] = ti.Vector([0.0, 0.0]), 0.0
+                self.last_angle[k], self.last_offset[k] = self.angle[k], self.offset[k]
+        if ti.static(len(self.body_groups) > 0):
+            self._loads(live, dt, solver, forces)
+        if live > 0:
+            self._move_groups(dt, self.time0[None] + elapsed + dt)
+        for b in range(ti.select(live > 0, 1, 0)):
+            self.max_speed[None] = 0.0
+        self._place_particles_where(live)
+        self.grid.rebin(self.context.boundary.x, live)
+        self._guard(live)
+
+    @ti.func
+    def _loads(self, live, dt, solver: ti.template(), forces: ti.template()):
+        ctx = self.context
+        for first, last, k in ti.static(self.body_ranges):
+            for b in range(first, ti.select(live > 0, last, first)):
+                acc = ti.Vector([0.0, 0.0, 0.0])
+                ctx.fluid_grid.for_each_neighbour(
+                    b, ctx.boundary.x[b], ti.static(self._load_pair(dt, solver, forces)), acc
+                )
+                self.force[k] += ti.Vector([acc[0], acc[1]])
+                self.torque[k] += acc[2]
+
+    def _load_pair(self, dt, solver, forces):
+        ctx = self.context
+
+        @ti.func
+        def pair(b, f, acc: ti.template()):
+            k = self.group[b - self.first]
+            push = -ctx.mass * solver.wall_acceleration(f, b, dt, forces)
+            r = ctx.boundary.x[b] - self.pivot[k] - self.offset[k]
+            acc += ti.Vector([push[0], push[1], r[0] * push[1] - r[1] * push[0]])
+
+        return pair
+
+    @ti.func
+    def _move_groups(self, dt, t):
+        """The motions' poses at t; the bodies' velocities, their contacts and their poses."""
+        for k in ti.static(self.motion_groups):
+            angle, offset = self._prescribed(k, t)
+            tilted = ti.math.clamp(angle + self.tilt[k] + self.tilt_rate[k] * dt, self.low[k],
+                                   self.high[k])  # fmt: skip
+            self.tilt[k] = tilted - angle  # held at a limit, the keys do not wind up
+            self.angle[k], self.offset[k] = tilted, offset
+            self.omega[k] = (tilted - self.last_angle[k]) / dt
+            self.velocity[k] = (offset - self.last_offset[k]) / dt
+        if ti.static(len(self.body_groups) > 0):
+            g = ti.Vector([0.0, -self.context.gravity[None]])
+            for k in ti.static(self.body_groups):
+                self.velocity[k] += dt * (self.force[k] / self.mass[k] + g)
+                self.omega[k] += dt * self.torque[k] / self.inertia[k]
+            for _ in range(SWEEPS):
+                for first, last, k in ti.static(self.body_ranges):
+                    for b in range(first, last):
+                        self._contacts(b, k, dt)
+            for k in ti.static(self.body_groups):
+                self.offset[k] += dt * self.velocity[k]
+                self.angle[k] += dt * self.omega[k]
+
+    @ti.func
+    def _prescribed(self, k, t):
+        """(angle, offset) of motion k's key frames and rates at time t."""
+        angle, offset = 0.0, ti.Vector([0.0, 0.0])
+        n = self.key_count[k]
+        if n > 0:
+            key = self.keys[k, 0]
+            angle, offset = key[1], ti.Vector([key[2], key[3]])
+            for j in range(1, n):
+                a, b = self.keys[k, j - 1], self.keys[k, j]
+                if t > a[0]:
+                    w = ti.min((t - a[0]) / (b[0] - a[0]), 1.0)
+                    angle = a[1] + w * (b[1] - a[1])
+                    offset = ti.Vector([a[2] + w * (b[2] - a[2]), a[3] + w * (b[3] - a[3])])
+        span = ti.math.clamp(t - self.start[k], 0.0, self.stop[k] - self.start[k])
+        return angle + self.rate[k] * span, offset + self.translation[k] * span
+
+    # --- contacts -----------------------------------------------------------------------------
+    @ti.func
+    def _contacts(self, b, k, dt):
+        """Body k's particle b against every obstacle: the domain's faces, the static solids,
+        the other groups' shapes."""
+        x = self.context.boundary.x[b]
+        if ti.static(self.walls):
+            for axis in ti.static(range(2)):
+                n = ti.Vector([0.0, 0.0])
+                n[axis] = 1.0
+                size = self.context.domain[axis]
+                self._impulse(k, -1, x, self.radius - x[axis], n, ti.Vector([0.0, 0.0]), dt)
+                self._impulse(k, -1, x, self.radius - (size - x[axis]), -n,
+                              ti.Vector([0.0, 0.0]), dt)  # fmt: skip
+        if ti.static(self.static_boxes.has_solids):
+            for s in range(self.static_boxes.count):
+                lo, hi = self.static_boxes.box_min[s], self.static_boxes.box_max[s]
+                centre, half = 0.5 * (lo + hi), 0.5 * (hi - lo)
+                distance, n = _box_distance(x - centre, half)
+                self._impulse(k, -1, x, self.radius - distance, n, ti.Vector([0.0, 0.0]), dt)
+        for s in range(self.shape_count):
+            other = self.shape_group[s]
+            if other != k:
+                distance, n = self._shape_distance(s, x)
+                self._impulse(k, other, x, self.radius - distance, n, self._point_velocity(other, x),
+                              dt)  # fmt: skip
+
+    @ti.func
+    def _impulse(self, k, other, x, overlap, n, v_other, dt):
+        """Where the overlap is positive: the impulse along n that stops body k's point x
+        approaching faster than CONTACT_BIAS overlap / dt, split with body `other` (-1 or a
+        motion: immovable), and the friction that stops its sliding up to FRICTION times it."""
+        if overlap > 0.0:
+            r = x - self.pivot[k] - self.offset[k]
+            relative = self._point_velocity(k, x) - v_other
+            approach = relative.dot(n)
+            target = CONTACT_BIAS * overlap / dt
+            if approach < target:
+                tangent = ti.Vector([-n[1], n[0]])
+                rn, rt = _cross(r, n), _cross(r, tangent)
+                k_n = 1.0 / self.mass[k] + rn * rn / self.inertia[k]
+                k_t = 1.0 / self.mass[k] + rt * rt / self.inertia[k]
+                ro = ti.Vector([0.0, 0.0])
+                movable = other >= 0 and self.mass[ti.max(other, 0)] > 0.0
+                if movable:
+                    ro = x - self.pivot[other] - self.offset[other]
+                    ron, rot = _cross(ro, n), _cross(ro, tangent)
+                    k_n += 1.0 / self.mass[other] + ron * ron / self.inertia[other]
+                    k_t += 1.0 / self.mass[other] + rot * rot / self.inertia[other]
+                j = (target - approach) / k_n
+                slide = relative.dot(tangent)
+                jt = ti.math.clamp(-slide / k_t, -FRICTION * j, FRICTION * j)
+                impulse = j * n + jt * tangent
+                self.velocity[k] += impulse / self.mass[k]
+                self.omega[k] += _cross(r, impulse) / self.inertia[k]
+                if movable:
+                    self.velocity[other] -= impulse / self.mass[other]
+                    self.omega[other] -= _cross(ro, impulse) / self.inertia[other]
+
+    @ti.func
+    def _point_velocity(self, k, x):
+        r = x - self.pivot_of(k) - self.offset[k]
+        return self.velocity[k] + self.omega[k] * ti.Vector([-r[1], r[0]])
+
+    @ti.func
+    def pivot_of(self, k):
+        """Group k's pivot at its present angle."""
+        return ti.select(self.angle[k] >= 0.0, self.pivot[k], self.pivot_clockwise[k])
+
+    @ti.func
+    def _local(self, k, x, angle, offset):
+        """The rest-frame point of group k that its pose (angle, offset) carries to x."""
+        pivot = ti.select(angle >= 0.0, self.pivot[k], self.pivot_clockwise[k])
+        return pivot + _rotate(x - offset - pivot, -angle)
+
+    @ti.func
+    def _shape_distance(self, s, x):
+        """(signed distance, outward normal in the world) of x from shape s where it is now."""
+        k = self.shape_group[s]
+        q = self._local(k, x, self.angle[k], self.offset[k]) - self.shape_centre[s]
+        distance, n = _box_distance(q, self.shape_half[s])
+        if self.shape_kind[s] == 1:
+            radius = q.norm()
+            distance = radius - self.shape_half[s][0]
+            n = q / ti.max(radius, 1e-12)
+        return distance, _rotate(n, self.angle[k])
+
+    # --- the particles and the fluid's guard -----------------------------------------------------
+    @ti.func
+    def _place_particles_where(self, live):
+        boundary = self.context.boundary
+        for p in range(ti.select(live > 0, self.count, 0)):
+            k = self.group[p]
+            pivot = self.pivot_of(k)
+            x = pivot + _rotate(self.rest[p] - pivot, self.angle[k]) + self.offset[k]
+            boundary.x[self.first + p] = x
+            v = self._point_velocity(k, x)
+            boundary.v[self.first + p] = v
+            ti.atomic_max(self.max_speed[None], v.norm())
+
+    @ti.func
+    def _guard(self, live):
+        """Step 5 of the module's docstring, for fluid 0..live-1."""
+        fluid, guard = self.context.fluid, self.context.guard
+        for i in range(live):
+            x, v = fluid.x_next[i], fluid.v_next[i]
+            for s in range(self.shape_count):
+                x, v = self._stop_at_shape(s, fluid.x[i], x, v)
+            for axis in ti.static(range(2)):
+                x[axis] = ti.math.clamp(x[axis], guard.margin,
+                                        self.context.domain[axis] - guard.margin)  # fmt: skip
+            fluid.x_next[i], fluid.v_next[i] = x, v
+
+    @ti.func
+    def _stop_at_shape(self, s, x_old, x_new, v):
+        """The move x_old -> x_new stopped where it enters shape s, in the shape's frame (from
+        its last pose to its new one), with the speed into it taken away."""
+        k, guard = self.shape_group[s], self.context.guard
+        centre, half = self.shape_centre[s], self.shape_half[s]
+        q0 = self._local(k, x_old, self.last_angle[k], self.last_offset[k]) - centre
+        q1 = self._local(k, x_new, self.angle[k], self.offset[k]) - centre
+        x, v_out = x_new, v
+        if all(ti.min(q0, q1) <= half) and all(ti.max(q0, q1) >= -half):
+            wall = self._point_velocity(k, x_new)
+            u = _rotate(v - wall, -self.angle[k])  # the relative velocity, in the shape's frame
+            q, u_new, hit = q1, u, 0
+            if self.shape_kind[s] == 0:
+                hits = guard.hits[None]
+                q, u_new = guard.stop_at_box(q0, q1, u, -half, half)
+                hit = ti.select(guard.hits[None] != hits, 1, 0)
+                if all(ti.abs(q) < half):  # it started inside: out through the nearest face
+                    q, u_new = _push_out_of_box(q, u, half, guard.margin)
+                    guard.hits[None] += 1
+                    hit = 1
+            else:
+                radius = q1.norm()
+                if radius < half[0]:
+                    n = q1 / ti.max(radius, 1e-12)
+                    q = n * (half[0] + guard.margin)
+                    u_new = u - ti.min(u.dot(n), 0.0) * n
+                    guard.hits[None] += 1
+                    hit = 1
+            if hit:  # else the move stands as it was, bit for bit
+                pivot = ti.select(self.angle[k] >= 0.0, self.pivot[k], self.pivot_clockwise[k])
+                x = pivot + _rotate(q + centre - pivot, self.angle[k]) + self.offset[k]
+                v_out = wall + _rotate(u_new, self.angle[k])
+        return x, v_out
+
+
+@ti.func
+def _rotate(r, angle):
+    c, s = ti.cos(angle), ti.sin(angle)
+    return ti.Vector([c * r[0] - s * r[1], s * r[0] + c * r[1]])
+
+
+@ti.func
+def _cross(a, b):
+    return a[0] * b[1] - a[1] * b[0]
+
+
+@ti.func
+def _box_distance(q, half):
+    """(signed distance, outward normal) of the point q from the box [-half, half]."""
+    d = ti.abs(q) - half
+    outside = ti.max(d, 0.0)
+    distance = outside.norm() + ti.min(ti.max(d[0], d[1]), 0.0)
+    n = ti.Vector([0.0, 0.0])
+    if outside.norm() > 0.0:
+        n = outside / outside.norm()
+    elif d[0] > d[1]:
+        n[0] = 1.0
+    else:
+        n[1] = 1.0
+    return distance, ti.Vector([ti.select(q[0] < 0.0, -n[0], n[0]), ti.select(q[1] < 0.0, -n[1], n[1])])
+
+
+@ti.func
+def _push_out_of_box(q, u, half, margin):
+    """q inside the box [-half, half] moved out through its nearest face, u losing its speed
+    into the box."""
+    gap = half - ti.abs(q)
+    side = ti.Vector([ti.select(q[0] < 0.0, -1.0, 1.0), ti.select(q[1] < 0.0, -1.0, 1.0)])
+    if gap[0] < gap[1]:
+        q[0] = side[0] * (half[0] + margin)
+        if u[0] * side[0] < 0.0:
+            u[0] = 0.0
+    else:
+        q[1] = side[1] * (half[1] + margin)
+        if u[1] * side[1] < 0.0:
+            u[1] = 0.0
+    return q, u
