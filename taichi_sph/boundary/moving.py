@@ -22,7 +22,8 @@ Per step, after the solver has moved the fluid (`after_step`):
 4. Bodies move; the particles follow; the moving walls' grid is binned again.
 5. The guard: a fluid particle whose move ended inside a moving shape is stopped at the face
    it crossed, in the shape's own frame (the move from its old pose to its new one), and
-   loses its speed into the shape (boundary/guard.py does the same for the static solids).
+   loses its speed into the shape (boundary/guard.py does the same for the static solids); a
+   body takes the momentum it lost, so the guard too keeps the total.
 
 Departure from Adami et al. 2012 and from the hydrostatic mirror of akinci2012.py: the wall
 pressure's hydrostatic part takes g, not g - a_wall (the walls' acceleration is small next to
@@ -120,6 +121,8 @@ class MovingWalls:
             field.fill(0.0)
         for field in (self.offset, self.velocity, self.force):
             field.fill(0.0)
+        for k, g in enumerate(self.groups):
+            self.velocity[k] = g.velocity
         self.time0[None] = 0.0
         self._start()
 
@@ -406,6 +409,11 @@ class MovingWalls:
                 pivot = ti.select(self.angle[k] >= 0.0, self.pivot[k], self.pivot_clockwise[k])
                 x = pivot + _rotate(q + centre - pivot, self.angle[k]) + self.offset[k]
                 v_out = wall + _rotate(u_new, self.angle[k])
+                if self.mass[k] > 0.0:  # a body takes the momentum the particle lost
+                    impulse = self.context.mass * (v - v_out)
+                    r = x - self.pivot[k] - self.offset[k]
+                    self.velocity[k] += impulse / self.mass[k]
+                    self.omega[k] += _cross(r, impulse) / self.inertia[k]
         return x, v_out
 
 

@@ -52,6 +52,7 @@ class Group:
     mass: float = 0.0
     inertia: float = 0.0
     motion: object = None  # the scene's Motion (None: a body)
+    velocity: tuple = (0.0, 0.0)  # a body's at the start, m/s
 
 
 @dataclass(frozen=True)
@@ -119,7 +120,10 @@ def sample_boundaries(scene, spacing, support_radius):
             shape = _box_shape(s)
         count = add(x, steps, first_body + k)
         centre = body.centre
-        groups.append(Group(start, count, centre, centre, (shape,), body.mass, body.inertia))
+        groups.append(
+            Group(start, count, centre, centre, (shape,), body.mass, body.inertia,
+                  velocity=body.velocity)  # fmt: skip
+        )
     if not parts:
         return Boundaries(np.zeros((0, 2)), np.zeros(0), np.zeros(0, np.int32), 0, ())
     return Boundaries(

@@ -13,7 +13,8 @@ A scene file has a top-level `name` and `description` and these tables (SI units
              `pivot_clockwise` (optional): the pivot while the angle is below 0 (a bucket tips
              about the corner it leans on)
   [[body]]   a rigid body the water moves: min, max (a box) or centre, radius (a disc), and
-             density (kg/m^3); the water inside it at the start is not created
+             density (kg/m^3), velocity (m/s at the start, optional); the water inside it at
+             the start is not created
   [emitter]  position, velocity, width, start, stop (optional: a stream pouring in)
   [params]   any name of the parameter table (taichi_sph/registry.py: PARAMETERS); checked
              when a run is built from the scene, where every method's parameters are known
@@ -53,7 +54,14 @@ TABLE_KEYS = {
         "key_rate": float,
         "pivot_clockwise": "pair",
     },
-    "body": {"min": "pair", "max": "pair", "centre": "pair", "radius": float, "density": float},
+    "body": {
+        "min": "pair",
+        "max": "pair",
+        "centre": "pair",
+        "radius": float,
+        "density": float,
+        "velocity": "pair",
+    },
     "emitter": {
         "position": "pair",
         "velocity": "pair",
@@ -189,6 +197,7 @@ class Body:
 
     shape: object
     density: float
+    velocity: tuple = (0.0, 0.0)  # m/s at the start
 
     @property
     def mass(self):
@@ -498,13 +507,14 @@ def _body(table, where):
     box, disc = {"min", "max"} & table.keys(), {"centre", "radius"} & table.keys()
     if (box and disc) or (box != {"min", "max"} and disc != {"centre", "radius"}):
         raise ConfigError(f"{where} needs min and max (a box) or centre and radius (a disc)")
+    velocity = table.get("velocity", (0.0, 0.0))
     if not table["density"] > 0:
         raise ConfigError(f"{where} density = {table['density']:g} must be positive (kg/m^3)")
     if disc:
         if not table["radius"] > 0:
             raise ConfigError(f"{where} radius = {table['radius']:g} must be positive")
-        return Body(Disc(table["centre"], table["radius"]), table["density"])
-    return Body(Box(table["min"], table["max"]), table["density"])
+        return Body(Disc(table["centre"], table["radius"]), table["density"], velocity)
+    return Body(Box(table["min"], table["max"]), table["density"], velocity)
 
 
 def _bodies_overlap(a, b):
