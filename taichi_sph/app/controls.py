@@ -39,6 +39,10 @@ KEY_MAP = (
     ("quit", ("escape", "q"), "quit"),
 )
 KEYS = {key: action for action, keys, _ in KEY_MAP for key in keys}
+# keys that act while held: the tilt of the scene's [[motion]] solids (a bucket)
+TILT_KEYS = {"[": 1, "]": -1}  # anticlockwise (tips it left), clockwise (right)
+HELD_KEYS = tuple(TILT_KEYS)
+HELD_HELP = (("[ / ]", "hold: tip the bucket left / right (scenes with a [[motion]])"),)
 KEY_LABELS = {"lmb": "mouse click", "up": "Up", "down": "Down", "escape": "Escape"}
 
 DROP_RADIUS = 6.0  # spacings: about 110 particles
@@ -54,7 +58,8 @@ def key_name(key):
 def help_rows():
     """(key labels, help) per action, in KEY_MAP order, for example
     (['Up', 'k'], 'raise the selected parameter')."""
-    return [([KEY_LABELS.get(key, key) for key in keys], text) for _, keys, text in KEY_MAP]
+    rows = [([KEY_LABELS.get(key, key) for key in keys], text) for _, keys, text in KEY_MAP]
+    return rows + [([keys], text) for keys, text in HELD_HELP]
 
 
 class Controller:
@@ -72,6 +77,7 @@ class Controller:
         self.diverged = None
         self.cursor = (0.5, 0.5)
         self.message = ""
+        self.tilting = 0
 
     def say(self, line):
         """Print one line now and keep it for the screen."""
@@ -87,6 +93,16 @@ class Controller:
             return False
         getattr(self, action)()
         return True
+
+    def hold(self, keys):
+        """The keys held down now: [ or ] tips the scene's moving solids while held (one line
+        when the tilt starts or stops; nothing in a scene without a [[motion]])."""
+        direction = int(np.sign(sum(TILT_KEYS[k] for k in keys if k in TILT_KEYS)))
+        if direction == self.tilting or not self.sim.scene.motions:
+            return
+        self.tilting = direction
+        self.sim.tilt(direction)
+        self.say({1: "tilt: left", -1: "tilt: right", 0: "tilt: stopped"}[direction])
 
     # --- time -------------------------------------------------------------------------
     def advance(self, steps):

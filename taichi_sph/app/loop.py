@@ -11,7 +11,7 @@ import time
 
 from .. import registry
 from . import ROOM
-from .controls import Controller, help_rows
+from .controls import HELD_KEYS, Controller, help_rows
 from .window import open_window
 from .worker import RemoteSimulation
 
@@ -153,6 +153,7 @@ def run(sim, renderer, title, window=None, size=None):
             started = time.perf_counter()
             for key in window.keys():
                 controller.press(key, window.cursor())
+            controller.hold(window.held(HELD_KEYS))
             stepping = time.perf_counter()
             if pipelined:
                 seconds = min(stepping - sim.requested_at, Pacer.LONGEST_FRAME)

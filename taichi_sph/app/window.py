@@ -27,6 +27,9 @@ class Window(Protocol):
     def cursor(self) -> tuple:
         """The mouse position as fractions of the window, origin at the bottom left."""
 
+    def held(self, keys) -> set:
+        """Those of `keys` held down now."""
+
     def show(self, image, lines, help_lines) -> None:
         """Show the image with the status lines (and the key help, if any)."""
 
@@ -77,6 +80,9 @@ class GGUIWindow:
     def cursor(self):
         return tuple(self.window.get_cursor_pos())
 
+    def held(self, keys):
+        return {key for key in keys if self.window.is_pressed(key)}
+
     CHAR, LINE, MARGIN = 7.0, 17.0, 40.0  # imgui's font and panel chrome, pixels
 
     def show(self, image, lines, help_lines):
@@ -121,6 +127,9 @@ class LegacyWindow:
     def cursor(self):
         return tuple(self.gui.get_cursor_pos())
 
+    def held(self, keys):
+        return {key for key in keys if self.gui.is_pressed(key)}
+
     def show(self, image, lines, help_lines):
         picture = image.to_numpy()
         if picture.shape[:2] != tuple(self.gui.res):  # ti.GUI wants its own size: scale up
@@ -138,13 +147,15 @@ class LegacyWindow:
 
 class FakeWindow:
     """A window with no screen: it plays a script of key presses, one frame's worth each
-    (`script` maps a frame number to [(key, cursor), ...]), keeps what it was shown, and
-    closes after `frames` frames."""
+    (`script` maps a frame number to [(key, cursor), ...]), and of keys held down (`holds`
+    maps a frame number to the keys held from then on), keeps what it was shown, and closes
+    after `frames` frames."""
 
     kind = "fake"
 
-    def __init__(self, frames, script=None):
+    def __init__(self, frames, script=None, holds=None):
         self.frames, self.script = frames, dict(script or {})
+        self.holds = dict(holds or {})
         self.frame, self.shown, self._cursor = 0, [], (0.5, 0.5)
 
     @property
@@ -159,6 +170,10 @@ class FakeWindow:
 
     def cursor(self):
         return self._cursor
+
+    def held(self, keys):
+        changes = [frame for frame in self.holds if frame <= self.frame]
+        return set(self.holds[max(changes)]) & set(keys) if changes else set()
 
     def show(self, image, lines, help_lines):
         self.shown.append((list(lines), list(help_lines)))

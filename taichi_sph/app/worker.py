@@ -105,7 +105,7 @@ def _mirror(sim):
     """The state the window shows, after each call."""
     out = {name: getattr(sim, name) for name in MIRRORED}
     out.update(params=dict(sim.params), status=sim.status(), pouring=sim.is_pouring(),
-               wall_forces=sim.wall_forces(),
+               wall_forces=sim.wall_forces(), bodies=sim.bodies(), shapes=sim.shapes(),
                tunable=sim.tunable_params(), scales=sim.view().scales)  # fmt: skip
     return out
 
@@ -212,6 +212,7 @@ class RemoteSimulation:
         )
         self._tunable, self._scales = tuple(mirror["tunable"]), mirror["scales"]
         self._wall_forces = mirror["wall_forces"]
+        self._bodies, self._shapes = mirror["bodies"], mirror["shapes"]
 
     def _take(self, block):
         """Take the answers that have come (all that are owed, with `block`), oldest first,
@@ -296,11 +297,14 @@ class RemoteSimulation:
     def free_points(self, points, clearance=0.99):
         """As Simulation.free_points, from the last snapshot and the particles added since."""
         x = np.concatenate([self._arrays["x"][: self.particle_count], *self._added])
-        return free_points(points, x, self.scene, self.spacing, clearance)
+        return free_points(points, x, self.scene, self.spacing, clearance, self._shapes)
 
     def reset(self):
         self._added = []
         self._post("reset")
+
+    def tilt(self, direction):
+        self._post("tilt", int(direction))
 
     def coefficients(self):
         return self._call("coefficients")
@@ -316,6 +320,14 @@ class RemoteSimulation:
         """As Simulation.wall_forces, after the last advance taken."""
         return dict(self._wall_forces)
 
+    def bodies(self):
+        """As Simulation.bodies, after the last advance taken."""
+        return [dict(b) for b in self._bodies]
+
+    def shapes(self):
+        """As Simulation.shapes, after the last advance taken."""
+        return self._shapes.copy()
+
     def tunable_params(self):
         return self._tunable
 
@@ -326,7 +338,8 @@ class RemoteSimulation:
 
     def view(self):
         f = self._fields
-        return ParticleView(self.particle_count, f["x"], f["v"], f["rho"], f["p"], self._scales)
+        return ParticleView(self.particle_count, f["x"], f["v"], f["rho"], f["p"], self._scales,
+                            self._shapes)  # fmt: skip
 
     # --- the end ----------------------------------------------------------------------
     def close(self):

@@ -18,7 +18,7 @@ Per step, after the solver has moved the fluid (`after_step`):
 3. Contacts: a body's particles (radius half a spacing) against the domain's faces, the
    static solids, the moving solids and the other bodies, as sequential impulses (Catto 2005,
    "Iterative dynamics with temporal coherence"): no approach at a contact, a push-out of
-   `CONTACT_BIAS` of the overlap a step, Coulomb friction `FRICTION`.
+   `CONTACT_BIAS` of the overlap a step (at most `PUSH_OUT`), Coulomb friction `FRICTION`.
 4. Bodies move; the particles follow; the moving walls' grid is binned again.
 5. The guard: a fluid particle whose move ended inside a moving shape is stopped at the face
    it crossed, in the shape's own frame (the move from its old pose to its new one), and
@@ -38,6 +38,7 @@ import taichi as ti
 from ..core.timestep import NO_LIMIT
 
 CONTACT_BIAS = 0.2  # of the overlap pushed out a step (Baumgarte)
+PUSH_OUT = 0.2  # m/s: the most a contact's push-out adds (a deep overlap is no launch)
 FRICTION = 0.4  # Coulomb, body on wall and body on body
 WALL_CFL = 0.4  # dt <= WALL_CFL spacing / the fastest wall particle
 SWEEPS = 3  # of the contacts a step
@@ -299,7 +300,7 @@ class MovingWalls:
             r = x - self.pivot[k] - self.offset[k]
             relative = self._point_velocity(k, x) - v_other
             approach = relative.dot(n)
-            target = CONTACT_BIAS * overlap / dt
+            target = ti.min(CONTACT_BIAS * overlap / dt, PUSH_OUT)
             if approach < target:
                 tangent = ti.Vector([-n[1], n[0]])
                 rn, rt = _cross(r, n), _cross(r, tangent)

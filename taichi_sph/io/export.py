@@ -74,7 +74,10 @@ def write_dump(path, records):
     """Particle states per frame into one .npz: time (F,), count (F,), binding_limit, solver,
     iterations, density_error (F,) (the solver's last step), x, v (F, N, 2), rho, p (F, N),
     padded with NaN where a frame has fewer than N particles, and the water's force on each
-    solid, wall_forces (F, S, 2) in N/m, the solids named in order by solids (S,)."""
+    solid, wall_forces (F, S, 2) in N/m, the solids named in order by solids (S,); the rigid
+    bodies, in scene order, body_x (F, B, 2) m (centre of mass), body_angle (F, B) rad, body_v
+    (F, B, 2) m/s, body_omega (F, B) rad/s; and the moving solids' and bodies' shapes, shapes
+    (F, K, 7) as Simulation.shapes gives them."""
     frames = len(records)
     most = max((len(r["rho"]) for r in records), default=0)
     out = {
@@ -88,6 +91,14 @@ def write_dump(path, records):
     out["wall_forces"] = np.array(
         [[r["wall_forces"][name] for name in solids] for r in records]
     ).reshape(frames, len(solids), 2)
+    bodies = [r.get("bodies", []) for r in records]
+    count = len(bodies[0]) if bodies else 0
+    for key, shape in (("x", (2,)), ("angle", ()), ("v", (2,)), ("omega", ())):
+        out[f"body_{key}"] = np.array(
+            [[b[key] for b in frame] for frame in bodies], np.float64
+        ).reshape(frames, count, *shape)
+    shapes = [r.get("shapes", np.zeros((0, 7))) for r in records]
+    out["shapes"] = np.array(shapes, np.float64).reshape(frames, -1, 7) if frames else np.zeros((0, 0, 7))
     for key, shape in (("x", (2,)), ("v", (2,)), ("rho", ()), ("p", ())):
         arr = np.full((frames, most, *shape), np.nan)
         for k, r in enumerate(records):

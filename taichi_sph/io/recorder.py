@@ -46,6 +46,8 @@ class FrameRecorder:
                     "iterations": status["iterations"],
                     "density_error": status["density_error"],
                     "wall_forces": sim.wall_forces(),
+                    "bodies": sim.bodies(),
+                    "shapes": sim.shapes(),
                     **sim.state(),
                 }
             )

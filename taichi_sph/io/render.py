@@ -13,6 +13,7 @@ COLOURINGS = ("speed", "density", "pressure")
 BACKGROUND = (0.06, 0.07, 0.10)
 PANEL = (0.035, 0.04, 0.055)
 WALL = (0.55, 0.53, 0.50)
+BODY = (0.80, 0.52, 0.25)  # a rigid body: wood
 
 
 @ti.data_oriented
@@ -39,7 +40,8 @@ class Renderer:
         self.colouring = "speed"
 
     def _background(self, scene):
-        """Dark backdrop with the domain outlined and the solids filled (built once, NumPy)."""
+        """Dark backdrop with the domain outlined and the static solids filled (built once,
+        NumPy; the moving ones are drawn each frame)."""
         img = np.empty((self.width, self.height, 3), np.float32)
         img[:] = BACKGROUND
         img[: self.panel_width] = PANEL
@@ -48,7 +50,7 @@ class Renderer:
         img[int(ox) : int(ox + w * self.scale), int(oy) : int(oy + h * self.scale)] = (
             np.array(BACKGROUND) * 1.6
         )
-        for box in scene.solids:
+        for box in scene.static_solids:
             x0, y0 = int(ox + box.min[0] * self.scale), int(oy + box.min[1] * self.scale)
             x1, y1 = (
                 int(np.ceil(ox + box.max[0] * self.scale)),
@@ -79,7 +81,34 @@ class Renderer:
             low,
             high,
         )
+        shapes = view.shapes
+        if shapes is not None and len(shapes):
+            self._draw_shapes(np.ascontiguousarray(shapes, np.float32), len(shapes))
         return self.image
+
+    @ti.kernel
+    def _draw_shapes(self, shapes: ti.types.ndarray(), count: ti.i32):
+        """The moving solids and bodies over the water, each filled in its own frame."""
+        for k in range(count):
+            centre = ti.Vector([shapes[k, 1], shapes[k, 2]]) * self.scale + self.offset
+            angle, half = shapes[k, 3], ti.Vector([shapes[k, 4], shapes[k, 5]]) * self.scale
+            reach = half.norm() + 1.0
+            colour = ti.Vector(WALL)
+            if shapes[k, 6] > 0.5:
+                colour = ti.Vector(BODY)
+            lo = ti.max(ti.cast(ti.floor(centre - reach), ti.i32), 0)
+            hi = ti.min(
+                ti.cast(ti.ceil(centre + reach), ti.i32), ti.Vector([self.width - 1, self.height - 1])
+            )
+            c, s = ti.cos(angle), ti.sin(angle)
+            for a, b in ti.ndrange((lo[0], hi[0] + 1), (lo[1], hi[1] + 1)):
+                r = ti.Vector([a, b]) + 0.5 - centre
+                q = ti.Vector([c * r[0] + s * r[1], -s * r[0] + c * r[1]])
+                inside = ti.abs(q[0]) <= half[0] and ti.abs(q[1]) <= half[1]
+                if shapes[k, 0] > 0.5:
+                    inside = r.norm() <= half[0]
+                if inside and a >= self.panel_width:
+                    self.image[a, b] = colour
 
     def frame(self):
         """The current frame as a (height, width, 3) uint8 array, top row first."""

@@ -57,16 +57,19 @@ class Pouring:
         return rows
 
 
-def free_points(points, fluid_x, scene, spacing, clearance=0.99):
-    """The points (k, 2) where new water may go: inside the domain, off every solid by half a
-    spacing, and at least `clearance` spacings from every fluid particle of fluid_x (n, 2)."""
+def free_points(points, fluid_x, scene, spacing, clearance=0.99, shapes=None):
+    """The points (k, 2) where new water may go: inside the domain, off every static solid and
+    every moving shape (`shapes`, Simulation.shapes's rows) by half a spacing, and at least
+    `clearance` spacings from every fluid particle of fluid_x (n, 2)."""
     points = np.asarray(points, np.float64).reshape(-1, 2)
     s = spacing
     w, h = scene.domain
     keep = np.all((points > 0.5 * s) & (points < np.array([w, h]) - 0.5 * s), axis=1)
-    for box in scene.solids:
+    for box in scene.static_solids:
         inside = (points > np.array(box.min) - 0.5 * s) & (points < np.array(box.max) + 0.5 * s)
         keep &= ~np.all(inside, axis=1)
+    for row in () if shapes is None else shapes:
+        keep &= shape_distance(points, row) >= 0.5 * s
     if len(fluid_x) and keep.any():
         candidates = points[keep]
         # a box test first, then the distance only where the box holds water
@@ -77,3 +80,14 @@ def free_points(points, fluid_x, scene, spacing, clearance=0.99):
             close[k] = (d2 < (clearance * s) ** 2).any()
         keep[np.flatnonzero(keep)[close]] = False
     return points[keep]
+
+
+def shape_distance(points, row):
+    """Distance (k,) of the points (k, 2) outside one of Simulation.shapes's rows (0 inside)."""
+    kind, cx, cy, angle, hx, hy, _ = row
+    r = np.asarray(points, np.float64) - (cx, cy)
+    if kind == 1:
+        return np.maximum(np.hypot(r[:, 0], r[:, 1]) - hx, 0.0)
+    c, s = np.cos(angle), np.sin(angle)
+    q = np.stack([c * r[:, 0] + s * r[:, 1], -s * r[:, 0] + c * r[:, 1]], 1)  # the box's frame
+    return np.hypot(*np.maximum(np.abs(q) - (hx, hy), 0.0).T)

@@ -45,6 +45,7 @@ class ParticleView:
     rho: object
     p: object
     scales: dict
+    shapes: np.ndarray = None  # the moving solids and bodies (Simulation.shapes); None: none
 
 
 def configured_scene(scene="bucket", quality="balanced", **overrides):
@@ -317,7 +318,7 @@ class Simulation:
         inside water or a wall is compressed at once)."""
         fluid = self._context.fluid
         x = fluid.x_next.to_numpy()[: fluid.count]
-        return free_points(points, x, self.scene, self.spacing, clearance)
+        return free_points(points, x, self.scene, self.spacing, clearance, self.shapes())
 
     def pour(self, on):
         """Start (True) or stop (False) the stream: the scene's emitter where it has one, else
@@ -379,7 +380,9 @@ class Simulation:
         """The live particles' fields and colour scales for drawing (see ParticleView)."""
         fluid = self._context.fluid
         scales = self._solver.scales(self.params)
-        return ParticleView(fluid.count, fluid.x_next, fluid.v_next, fluid.rho, fluid.p, scales)
+        return ParticleView(
+            fluid.count, fluid.x_next, fluid.v_next, fluid.rho, fluid.p, scales, self.shapes()
+        )
 
     @property
     def guard_hits(self):
