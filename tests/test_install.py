@@ -40,7 +40,9 @@ def test_a_plain_install_finds_its_scenes(tmp_path):
         "dam_break.toml",
         "dam_break_wide.toml",
         "drop.toml",
+        "float.toml",
         "spill.toml",
+        "tip.toml",
     ]
     work = tmp_path / "elsewhere"
     work.mkdir()

@@ -63,7 +63,12 @@ class MovingWalls:
         vec, scalar = (lambda: ti.Vector.field(2, ti.f32, shape=gc)), (
             lambda: ti.field(ti.f32, shape=gc)
         )
-        self.angle, self.omega, self.offset, self.velocity = scalar(), scalar(), vec(), vec()
+        # a body's velocity and spin in f64 where the device has it: in f32 the rounding of
+        # 30,000 small increments a second (WCSPH's steps) lost 2.7e-6 of the momentum
+        real = ti.f64 if context.serial else ti.f32
+        self.omega = ti.field(real, shape=gc)
+        self.velocity = ti.Vector.field(2, real, shape=gc)
+        self.angle, self.offset = scalar(), vec()
         self.last_angle, self.last_offset = scalar(), vec()
         self.pivot, self.pivot_clockwise = vec(), vec()
         self.mass, self.inertia = scalar(), scalar()
@@ -244,8 +249,8 @@ class MovingWalls:
                     for b in range(first, last):
                         self._contacts(b, k, dt)
             for k in ti.static(self.body_groups):
-                self.offset[k] += dt * self.velocity[k]
-                self.angle[k] += dt * self.omega[k]
+                self.offset[k] += ti.cast(dt * self.velocity[k], ti.f32)
+                self.angle[k] += ti.cast(dt * self.omega[k], ti.f32)
 
     @ti.func
     def _prescribed(self, k, t):
@@ -326,7 +331,7 @@ class MovingWalls:
     @ti.func
     def _point_velocity(self, k, x):
         r = x - self.pivot_of(k) - self.offset[k]
-        return self.velocity[k] + self.omega[k] * ti.Vector([-r[1], r[0]])
+        return ti.cast(self.velocity[k] + self.omega[k] * ti.Vector([-r[1], r[0]]), ti.f32)
 
     @ti.func
     def pivot_of(self, k):

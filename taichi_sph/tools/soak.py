@@ -3,9 +3,11 @@ the run must neither diverge nor leak.
 
 Through the window's own `Controller` (no screen): the stream on from the start, a
 surface-tension model switch every simulated second, a drop every half second at a seeded
-random place over the water's box, and every three seconds a parameter raised, then
-lowered again, the next one each time. After every frame no particle may be outside the
-domain or inside a wall; a SimulationDiverged (the window would pause on it) fails the run.
+random place over the water's box, every three seconds a parameter raised, then lowered
+again, the next one each time, and in a scene with a [[motion]] (the bucket) every four
+seconds the bucket tipped right for a second and back for a second with the held ] and [.
+After every frame no particle may be outside the domain or inside a wall, a moving one
+included; a SimulationDiverged (the window would pause on it) fails the run.
 """
 
 import io
@@ -33,6 +35,7 @@ class SoakReport:
     drops: int
     switches: int
     tunes: int
+    tilts: int
     leaked: int
     diverged: str | None
     wall: float
@@ -49,7 +52,7 @@ class SoakReport:
             f"soak {self.solver}: {self.seconds:.1f} s simulated in {self.wall:.1f} s wall, "
             f"{self.steps} steps, "
             f"{self.particles} particles, {self.drops} drops, {self.switches} model switches, "
-            f"{self.tunes} parameter changes: {verdict}"
+            f"{self.tunes} parameter changes, {self.tilts} tilts: {verdict}"
         )
 
 
@@ -59,9 +62,22 @@ def leaked(sim):
     w, h = sim.scene.domain
     out = ~np.all((x >= 0.0) & (x <= (w, h)), axis=1)
     margin = 1e-3 * sim.spacing
-    for box in sim.scene.solids:
+    for box in sim.scene.static_solids:
         out |= np.all((x > np.array(box.min) + margin) & (x < np.array(box.max) - margin), axis=1)
+    for row in sim.shapes():
+        out |= inside_shape(x, row, margin)
     return int(out.sum())
+
+
+def inside_shape(x, row, margin):
+    """Mask of the points x (n, 2) more than `margin` inside one of Simulation.shapes's rows."""
+    kind, cx, cy, angle, hx, hy, _ = row
+    r = x - (cx, cy)
+    if kind == 1:
+        return np.hypot(r[:, 0], r[:, 1]) < hx - margin
+    c, s = math.cos(angle), math.sin(angle)
+    q = np.stack([c * r[:, 0] + s * r[:, 1], -s * r[:, 0] + c * r[:, 1]], 1)
+    return (np.abs(q[:, 0]) < hx - margin) & (np.abs(q[:, 1]) < hy - margin)
 
 
 def run(solver=None, seconds=60.0, seed=1, scene="bucket", particles=None, quiet=True):
@@ -77,7 +93,7 @@ def run(solver=None, seconds=60.0, seed=1, scene="bucket", particles=None, quiet
     renderer = Renderer(sim, (160, 120))
     controller = Controller(sim, renderer)
     rng = np.random.default_rng(seed)
-    counts = {"drops": 0, "switches": 0, "tunes": 0}
+    counts = {"drops": 0, "switches": 0, "tunes": 0, "tilts": 0}
     failure, worst_leak, started = None, 0, time.perf_counter()
     with (
         redirect_stdout(io.StringIO()) if quiet else nullcontext()
@@ -100,6 +116,7 @@ def run(solver=None, seconds=60.0, seed=1, scene="bucket", particles=None, quiet
         counts["drops"],
         counts["switches"],
         counts["tunes"],
+        counts["tilts"],
         worst_leak,
         failure,
         time.perf_counter() - started,
@@ -125,3 +142,9 @@ def _act(controller, rng, before, now, counts):
     if due(3.0, 2.5):
         controller.press("down")
         counts["tunes"] += 1
+    if controller.sim.scene.motions:  # tip right for a second, back for a second, every 4 s
+        phase = now % 4.0
+        held = {"]"} if phase < 1.0 else ({"["} if phase < 2.0 else set())
+        if due(4.0):
+            counts["tilts"] += 1
+        controller.hold(held)

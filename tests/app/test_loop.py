@@ -62,3 +62,24 @@ def test_the_pacer_fits_steps_into_the_frame_budget_and_says_how_real_time_it_is
         pacer.frame_done(pacer.steps, 0.02, 0.03, 0.015)
     assert "0.5 x real time" in pacer.line()
     assert "paused" in pacer.line(paused=True) and "real time" not in pacer.line(paused=True)
+
+
+def test_holding_a_bracket_tips_the_bucket_in_the_running_loop(ti_cpu, capsys):
+    import math
+
+    from taichi_sph import Simulation
+    from taichi_sph.io.render import Renderer
+
+    sim = Simulation.from_scene("bucket", particles=200)
+    renderer = Renderer(sim, (100, 60))
+    before = renderer.draw().to_numpy().copy()
+    window = FakeWindow(frames=12, holds={2: ["]"], 8: []})
+    assert run(sim, renderer, "test", window=window) == 0
+    angle = math.degrees(sim.shapes()[0][3])
+    assert -50.0 <= angle < -0.5  # clockwise while held, within the scene's limits
+    said = capsys.readouterr().out.splitlines()
+    assert said[:2] == ["tilt: right", "tilt: stopped"]
+    sim.advance(0.1)
+    assert math.degrees(sim.shapes()[0][3]) == pytest.approx(angle, abs=1e-4)  # let go: still
+    # the tipped bucket is drawn where it now is
+    assert (renderer.draw().to_numpy() != before).any()
