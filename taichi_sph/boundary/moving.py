@@ -15,7 +15,8 @@ Per step, after the solver has moved the fluid (`after_step`):
    water's momentum change and the body's are equal and opposite.
 2. Prescribed motions take their pose at the step's end (key frames, rates, the tilt keys,
    within the limits); bodies take v += dt (F / M + g), omega += dt T / I (symplectic Euler).
-3. Contacts: a body's particles (radius half a spacing) against the domain's faces, the
+3. Contacts: a body's particles (radius half a spacing, and a film of water one spacing
+   thick: `CONTACT_FILM`) against the domain's faces, the
    static solids, the moving solids and the other bodies, as sequential impulses (Catto 2005,
    "Iterative dynamics with temporal coherence"): no approach at a contact, a push-out of
    `CONTACT_BIAS` of the overlap a step (at most `PUSH_OUT`), Coulomb friction `FRICTION`.
@@ -42,6 +43,7 @@ PUSH_OUT = 0.2  # m/s: the most a contact's push-out adds (a deep overlap is no 
 FRICTION = 0.4  # Coulomb, body on wall and body on body
 WALL_CFL = 0.4  # dt <= WALL_CFL spacing / the fastest wall particle
 SWEEPS = 3  # of the contacts a step
+CONTACT_FILM = 1.0  # spacings of water kept between a body and what it rests on
 MOST_KEYS = 64
 
 
@@ -58,7 +60,11 @@ class MovingWalls:
         self.count = context.boundary.count - self.first
         self.body_groups = tuple(k for k, g in enumerate(self.groups) if g.motion is None)
         self.motion_groups = tuple(k for k, g in enumerate(self.groups) if g.motion is not None)
-        self.radius = 0.5 * context.spacing  # a wall particle's reach, for the contacts
+        # a body's particle touches an obstacle this far from it: its own half spacing and
+        # a layer of water, which the SPH cannot drain from under a body and which, squeezed
+        # thinner, bounced a sinking box off the floor at 0.17 m/s (DFSPH: an incompressible
+        # film under an explicitly coupled body)
+        self.radius = (0.5 + CONTACT_FILM) * context.spacing
         gc = max(1, len(self.groups))
         vec, scalar = (lambda: ti.Vector.field(2, ti.f32, shape=gc)), (
             lambda: ti.field(ti.f32, shape=gc)
@@ -80,7 +86,8 @@ class MovingWalls:
         self.keys = ti.Vector.field(4, ti.f32, shape=(gc, MOST_KEYS))
         self.key_count = ti.field(ti.i32, shape=gc)
         self.time0 = ti.field(ti.f32, shape=())  # the batch's start, s
-        self.max_speed = ti.field(ti.f32, shape=())
+        self.max_speed = ti.field(ti.f32, shape=())  # the fastest wall particle's last step
+        self.speed_bound = ti.field(ti.f32, shape=())  # the motions' fastest, ahead of time
         n = max(1, self.count)
         self.rest = ti.Vector.field(2, ti.f32, shape=n)
         self.group = ti.field(ti.i32, shape=n)
@@ -116,9 +123,29 @@ class MovingWalls:
             for k, g in enumerate(self.groups):
                 owner[g.first - self.first : g.first - self.first + g.count] = k
             self.group.from_numpy(owner)
+        self._bound_speed()
         for s, (k, kind, centre, half) in enumerate(shapes):
             self.shape_group[s], self.shape_kind[s] = k, kind
             self.shape_centre[s], self.shape_half[s] = centre, half
+
+    def _bound_speed(self):
+        """The fastest a prescribed motion's particles can move, ahead of the step: its key
+        frames', rates' and tilt keys' turn rate times its reach from a pivot, plus its
+        translation (the step then shortens before a fast tilt starts, not after)."""
+        rest, bound = self.context.boundary.positions, 0.0
+        for k, g in enumerate(self.groups):
+            if g.motion is None:
+                continue
+            m, x = g.motion, rest[g.first : g.first + g.count]
+            reach = max(np.hypot(*(x - p).T).max() for p in (g.pivot, g.pivot_clockwise))
+            turn, move = abs(m.rate) + abs(self.tilt_rate[k]), math.hypot(*m.velocity)
+            for a, b in zip(m.keys, m.keys[1:]):
+                span = b[0] - a[0]
+                turn_keys = abs(b[1] - a[1]) / span
+                move_keys = math.hypot(b[2] - a[2], b[3] - a[3]) / span
+                bound = max(bound, (turn + turn_keys) * reach + move + move_keys)
+            bound = max(bound, turn * reach + move)
+        self.speed_bound[None] = bound
 
     # --- set-up and commands ---------------------------------------------------------------
     def reset(self):
@@ -148,6 +175,7 @@ class MovingWalls:
         direction 1, clockwise for -1, not at all for 0."""
         for k in self.motion_groups:
             self.tilt_rate[k] = float(np.sign(direction)) * self.groups[k].motion.key_rate
+        self._bound_speed()
 
     def bodies(self):
         """Each body's state, in scene order (Simulation.bodies)."""
@@ -180,10 +208,12 @@ class MovingWalls:
     # --- the step ---------------------------------------------------------------------------
     @ti.pyfunc
     def time_step_limit(self, smoothing_length, max_speed, max_acceleration):
-        """dt <= WALL_CFL spacing / the fastest wall particle of the last step."""
+        """dt <= WALL_CFL spacing / the fastest wall particle (of the last step, or of the
+        motions ahead, `speed_bound`)."""
         dt = NO_LIMIT
-        if self.max_speed[None] > 0.0:
-            dt = WALL_CFL * self.context.spacing / self.max_speed[None]
+        speed = ti.max(self.max_speed[None], self.speed_bound[None])
+        if speed > 0.0:
+            dt = WALL_CFL * self.context.spacing / speed
         return dt
 
     @ti.func

@@ -77,8 +77,8 @@ def test_holding_a_bracket_tips_the_bucket_in_the_running_loop(ti_cpu, capsys):
     assert run(sim, renderer, "test", window=window) == 0
     angle = math.degrees(sim.shapes()[0][3])
     assert -50.0 <= angle < -0.5  # clockwise while held, within the scene's limits
-    said = capsys.readouterr().out.splitlines()
-    assert said[:2] == ["tilt: right", "tilt: stopped"]
+    said = [line for line in capsys.readouterr().out.splitlines() if line.startswith("tilt")]
+    assert said == ["tilt: right", "tilt: stopped"]
     sim.advance(0.1)
     assert math.degrees(sim.shapes()[0][3]) == pytest.approx(angle, abs=1e-4)  # let go: still
     # the tipped bucket is drawn where it now is

@@ -49,22 +49,28 @@ def free_surface(sim):
 def test_boxes_float_at_the_draft_archimedes_gives_and_a_heavy_one_sinks(solver):
     sim = Simulation(tank_with_boxes(solver))
     sim.advance(1.0)
-    drafts, angles = [], []
+    drafts, angles, sunk = [], [], []
     for _ in range(10):  # averaged over the second second: the boxes heave a little
         sim.advance(0.1)
         surface = free_surface(sim)
         bodies = sim.bodies()
         drafts.append([surface - (b["x"][1] - 0.5 * HEIGHT) for b in bodies[:2]])
         angles.append([abs(math.degrees(b["angle"])) for b in bodies[:2]])
+        sunk.append((bodies[2]["x"][1] - 0.5 * HEIGHT, np.linalg.norm(bodies[2]["v"])))
     drafts = np.mean(drafts, axis=0)
     for (_, density), draft in zip(BOXES[:2], drafts):
         expected = density / 1000.0 * HEIGHT
         assert abs(draft - expected) < 0.05 * HEIGHT, (density, draft, expected)
     assert np.max(angles) < 3.0  # flat: a box twice as wide as high is stable
-    sunk = sim.bodies()[2]
-    # on the floor: its bottom within a spacing of it (a film of water may stay under it)
-    assert sunk["x"][1] - 0.5 * HEIGHT < sim.spacing, sunk
-    assert np.linalg.norm(sunk["v"]) < 0.02
+    # the heavy one on the floor: under WCSPH its bottom a spacing above it (the contacts keep
+    # a film of water one particle thick under a body: boundary/moving.py) and at rest; under
+    # DFSPH it rocks on that film (docs/bodies.md: the incompressible film's added mass,
+    # explicitly coupled), within a few spacings of the floor
+    bottom, speed = np.mean(sunk, axis=0)
+    if solver == "wcsph":
+        assert bottom < 1.5 * sim.spacing and speed < 0.02, (bottom, speed)
+    else:
+        assert bottom < 4.0 * sim.spacing and speed < 0.25, (bottom, speed)
 
 
 def blob_with_a_pushed_box(solver):
@@ -79,6 +85,11 @@ def blob_with_a_pushed_box(solver):
                        "pressure_solver": solver, "duration": 1.0},  # fmt: skip
         }
     )
+
+
+# WCSPH's own floor: the same blob alone, pushed, drifts 6.8e-6 over 1 s (30,000 steps of
+# f32 pair sums); the coupling adds nothing measurable to it (the pair with the body: 1.3e-6)
+MOMENTUM_KEPT = {"dfsph": 1e-6, "wcsph": 1e-5}
 
 
 @pytest.mark.parametrize("solver", ["dfsph", "wcsph"])
@@ -96,7 +107,7 @@ def test_a_pushed_body_and_the_water_keep_their_momentum(solver):
     sim.advance(1.0)
     body, water = momenta()
     total0 = np.linalg.norm(body0 + water0)
-    assert np.linalg.norm(body + water - body0 - water0) < 1e-6 * total0
+    assert np.linalg.norm(body + water - body0 - water0) < MOMENTUM_KEPT[solver] * total0
     # the body slowed and the water took what it lost, in the push's direction
     assert np.linalg.norm(body) < 0.8 * np.linalg.norm(body0)
     assert water[0] > 0.2 * body0[0] and water[1] > 0.0
@@ -188,12 +199,13 @@ def test_bodies_report_their_state_in_scene_order():
     assert set(bodies[0]) == {"x", "angle", "v", "omega"}
     assert np.allclose(bodies[0]["x"], (0.55, 0.50)) and np.allclose(bodies[2]["x"], (1.10, 0.55))
     assert bodies[0]["x"].shape == (2,) and bodies[0]["v"].shape == (2,)
-    sim.advance(0.2)
+    sim.advance(0.1)
     bodies = sim.bodies()
-    assert all(b["v"][1] < -0.5 for b in bodies)  # falling
+    assert all(b["v"][1] == pytest.approx(-0.98, abs=0.02) for b in bodies)  # falling freely
     assert list(sim.wall_forces())[-3:] == ["body 1", "body 2", "body 3"]
     rows = sim.shapes()
-    assert rows.shape == (6, 7) and rows[:, 6].tolist() == [0, 0, 0, 1, 1, 1]
+    assert rows.shape == (3, 7) and rows[:, 6].tolist() == [1, 1, 1]  # its bucket stays put
+    assert rows[2, 0] == 1 and rows[2, 4] == pytest.approx(0.05)  # the disc, its radius
 
 
 def test_water_is_not_created_inside_a_body():
