@@ -49,7 +49,9 @@ class BoundaryModel_Akinci2012:
         self.head = ti.Vector.field(2, ti.f32, shape=max(1, context.fluid.capacity))
         # sum_b V_b v_b . grad W_ib: the moving walls' share of the density rate
         self.moving = context.moving is not None
-        self.wall_motion = ti.field(ti.f32, shape=max(1, context.fluid.capacity) if self.moving else 1)
+        self.wall_motion = ti.field(
+            ti.f32, shape=max(1, context.fluid.capacity) if self.moving else 1
+        )
         self.c = Coefficients("factor")  # the wall pair's pressure factor, 1 to 2
 
     def calibrate(self, params):

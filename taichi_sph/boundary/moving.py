@@ -66,8 +66,9 @@ class MovingWalls:
         # film under an explicitly coupled body)
         self.radius = (0.5 + CONTACT_FILM) * context.spacing
         gc = max(1, len(self.groups))
-        vec, scalar = (lambda: ti.Vector.field(2, ti.f32, shape=gc)), (
-            lambda: ti.field(ti.f32, shape=gc)
+        vec, scalar = (
+            (lambda: ti.Vector.field(2, ti.f32, shape=gc)),
+            (lambda: ti.field(ti.f32, shape=gc)),
         )
         # a body's velocity and spin in f64 where the device has it: in f32 the rounding of
         # 30,000 small increments a second (WCSPH's steps) lost 2.7e-6 of the momentum
@@ -220,7 +221,7 @@ class MovingWalls:
     def after_step(self, live, dt, elapsed, solver: ti.template(), forces: ti.template()):
         """Steps 1-5 of the module's docstring, after a step of dt ending at elapsed + dt
         since the batch's start (live = 0: the batch is over, nothing moves)."""
-        for b in range(ti.select(live > 0, 1, 0)):
+        for _ in range(ti.select(live > 0, 1, 0)):  # a loop of one: at the top level, serial
             for k in range(self.angle.shape[0]):
                 self.force[k], self.torque[k] = ti.Vector([0.0, 0.0]), 0.0
                 self.last_angle[k], self.last_offset[k] = self.angle[k], self.offset[k]
@@ -228,7 +229,7 @@ class MovingWalls:
             self._loads(live, dt, solver, forces)
         if live > 0:
             self._move_groups(dt, self.time0[None] + elapsed + dt)
-        for b in range(ti.select(live > 0, 1, 0)):
+        for _ in range(ti.select(live > 0, 1, 0)):
             self.max_speed[None] = 0.0
         self._place_particles_where(live)
         self.grid.rebin(self.context.boundary.x, live)
@@ -323,8 +324,8 @@ class MovingWalls:
             other = self.shape_group[s]
             if other != k:
                 distance, n = self._shape_distance(s, x)
-                self._impulse(k, other, x, self.radius - distance, n, self._point_velocity(other, x),
-                              dt)  # fmt: skip
+                v_other = self._point_velocity(other, x)
+                self._impulse(k, other, x, self.radius - distance, n, v_other, dt)
 
     @ti.func
     def _impulse(self, k, other, x, overlap, n, v_other, dt):
@@ -477,7 +478,9 @@ def _box_distance(q, half):
         n[0] = 1.0
     else:
         n[1] = 1.0
-    return distance, ti.Vector([ti.select(q[0] < 0.0, -n[0], n[0]), ti.select(q[1] < 0.0, -n[1], n[1])])
+    return distance, ti.Vector(
+        [ti.select(q[0] < 0.0, -n[0], n[0]), ti.select(q[1] < 0.0, -n[1], n[1])]
+    )
 
 
 @ti.func

@@ -121,12 +121,23 @@ def sample_boundaries(scene, spacing, support_radius):
         count = add(x, steps, first_body + k)
         centre = body.centre
         groups.append(
-            Group(start, count, centre, centre, (shape,), body.mass, body.inertia,
-                  velocity=body.velocity)  # fmt: skip
+            Group(
+                start,
+                count,
+                centre,
+                centre,
+                (shape,),
+                body.mass,
+                body.inertia,
+                velocity=body.velocity,
+            )  # fmt: skip
         )
     if not parts:
         return Boundaries(np.zeros((0, 2)), np.zeros(0), np.zeros(0, np.int32), 0, ())
     return Boundaries(
-        np.concatenate(parts), np.concatenate(volumes), np.concatenate(solid), static_count,
+        np.concatenate(parts),
+        np.concatenate(volumes),
+        np.concatenate(solid),
+        static_count,
         tuple(groups),
     )

@@ -247,7 +247,10 @@ class Motion:
             times = [k[0] for k in self.keys]
             angle, dx, dy = (np.interp(t, times, [k[j] for k in self.keys]) for j in (1, 2, 3))
         span = min(max(t - self.start, 0.0), self.stop - self.start)
-        return angle + self.rate * span, (dx + self.velocity[0] * span, dy + self.velocity[1] * span)
+        return angle + self.rate * span, (
+            dx + self.velocity[0] * span,
+            dy + self.velocity[1] * span,
+        )
 
     def place(self, x, angle, offset):
         """The points x (n, 2) of the group at rest moved to `angle` and `offset`."""
@@ -409,9 +412,10 @@ class Scene:
             if seen & set(motion.solids):
                 raise ConfigError(f"{source}: a solid is in two [[motion]] groups")
             seen |= set(motion.solids)
-            corners = np.array([(x, y) for k in motion.solids for x in
-                                (self.solids[k].min[0], self.solids[k].max[0])
-                                for y in (self.solids[k].min[1], self.solids[k].max[1])])  # fmt: skip
+            boxes = [self.solids[k] for k in motion.solids]
+            corners = np.array(
+                [(x, y) for b in boxes for x in (b.min[0], b.max[0]) for y in (b.min[1], b.max[1])]
+            )
             if math.isinf(motion.stop) and motion.velocity != (0.0, 0.0):
                 raise ConfigError(
                     f"{source}: [[motion]] of solids {[k + 1 for k in motion.solids]} "

@@ -98,7 +98,9 @@ def write_dump(path, records):
             [[b[key] for b in frame] for frame in bodies], np.float64
         ).reshape(frames, count, *shape)
     shapes = [r.get("shapes", np.zeros((0, 7))) for r in records]
-    out["shapes"] = np.array(shapes, np.float64).reshape(frames, -1, 7) if frames else np.zeros((0, 0, 7))
+    out["shapes"] = (
+        np.array(shapes, np.float64).reshape(frames, -1, 7) if frames else np.zeros((0, 0, 7))
+    )
     for key, shape in (("x", (2,)), ("v", (2,)), ("rho", ()), ("p", ())):
         arr = np.full((frames, most, *shape), np.nan)
         for k, r in enumerate(records):

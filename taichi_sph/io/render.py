@@ -98,7 +98,8 @@ class Renderer:
                 colour = ti.Vector(BODY)
             lo = ti.max(ti.cast(ti.floor(centre - reach), ti.i32), 0)
             hi = ti.min(
-                ti.cast(ti.ceil(centre + reach), ti.i32), ti.Vector([self.width - 1, self.height - 1])
+                ti.cast(ti.ceil(centre + reach), ti.i32),
+                ti.Vector([self.width - 1, self.height - 1]),
             )
             c, s = ti.cos(angle), ti.sin(angle)
             for a, b in ti.ndrange((lo[0], hi[0] + 1), (lo[1], hi[1] + 1)):

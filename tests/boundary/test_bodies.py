@@ -31,8 +31,12 @@ def tank_with_boxes(solver):
             "domain": {"size": [WIDTH, 0.4], "walls": True},
             "fluid": [{"min": [0.0, 0.0], "max": [WIDTH, DEPTH]}],
             "body": bodies,
-            "params": {"particles": int(WIDTH * DEPTH / 1e-4), "surface_tension": "none",
-                       "pressure_solver": solver, "duration": 2.0},  # fmt: skip
+            "params": {
+                "particles": int(WIDTH * DEPTH / 1e-4),
+                "surface_tension": "none",
+                "pressure_solver": solver,
+                "duration": 2.0,
+            },  # fmt: skip
         }
     )
 
@@ -79,10 +83,16 @@ def blob_with_a_pushed_box(solver):
             "name": "push",
             "domain": {"size": [1.0, 1.0], "walls": True},
             "fluid": [{"centre": [0.5, 0.5], "radii": [0.2, 0.2]}],
-            "body": [{"min": [0.4, 0.47], "max": [0.6, 0.53], "density": 1000.0,
-                      "velocity": [0.3, 0.1]}],  # fmt: skip
-            "params": {"particles": 1200, "surface_tension": "none", "gravity": 0.0,
-                       "pressure_solver": solver, "duration": 1.0},  # fmt: skip
+            "body": [
+                {"min": [0.4, 0.47], "max": [0.6, 0.53], "density": 1000.0, "velocity": [0.3, 0.1]}
+            ],  # fmt: skip
+            "params": {
+                "particles": 1200,
+                "surface_tension": "none",
+                "gravity": 0.0,
+                "pressure_solver": solver,
+                "duration": 1.0,
+            },  # fmt: skip
         }
     )
 
