@@ -19,7 +19,8 @@ Per step, after the solver has moved the fluid (`after_step`):
    thick: `CONTACT_FILM`) against the domain's faces, the
    static solids, the moving solids and the other bodies, as sequential impulses (Catto 2005,
    "Iterative dynamics with temporal coherence"): no approach at a contact, a push-out of
-   `CONTACT_BIAS` of the overlap a step (at most `PUSH_OUT`), Coulomb friction `FRICTION`.
+   `CONTACT_BIAS` of the overlap a step (at most `PUSH_OUT`), Coulomb friction `FRICTION`;
+   and the squeeze film's lubrication before they touch (`LUBRICATION`).
 4. Bodies move; the particles follow; the moving walls' grid is binned again.
 5. The guard: a fluid particle whose move ended inside a moving shape is stopped at the face
    it crossed, in the shape's own frame (the move from its old pose to its new one), and
@@ -37,6 +38,7 @@ import numpy as np
 import taichi as ti
 
 from ..core.timestep import NO_LIMIT
+from .sampling import body_name
 
 CONTACT_BIAS = 0.2  # of the overlap pushed out a step (Baumgarte)
 PUSH_OUT = 0.2  # m/s: the most a contact's push-out adds (a deep overlap is no launch)
@@ -44,6 +46,13 @@ FRICTION = 0.4  # Coulomb, body on wall and body on body
 WALL_CFL = 0.4  # dt <= WALL_CFL spacing / the fastest wall particle
 SWEEPS = 3  # of the contacts a step
 CONTACT_FILM = 1.0  # spacings of water kept between a body and what it rests on
+# The squeeze film that SPH underresolves (Reynolds lubrication: its force grows as the gap
+# closes): within LUBRICATION spacings of touching, a body approaches an obstacle no faster
+# than LUBRICATION_SPEED times the gap's fraction of that reach. Without it DFSPH's Jacobi
+# solve could not push the water out from under a 0.2 m box landing at 0.15 m/s (past 100
+# iterations; the run diverged) and the box bounced off the floor at up to 0.5 m/s.
+LUBRICATION = 3.0
+LUBRICATION_SPEED = 0.1  # m/s
 MOST_KEYS = 64
 
 
@@ -98,6 +107,10 @@ class MovingWalls:
         self.shape_group = ti.field(ti.i32, shape=sc)
         self.shape_kind = ti.field(ti.i32, shape=sc)  # 0 a box, 1 a disc
         self.shape_centre, self.shape_half = (ti.Vector.field(2, ti.f32, shape=sc) for _ in "ab")
+        self.shape_world = ti.Vector.field(2, ti.f32, shape=sc)  # its centre where it is now
+        self.shape_reach = ti.field(ti.f32, shape=sc)  # its bounding circle's radius
+        self.body_reach = ti.field(ti.f32, shape=gc)  # a group's particles' farthest from P
+        self.touching = ti.field(ti.i32, shape=gc)  # 1: near enough an obstacle for contacts
         self.body_ranges = tuple((g.first, g.first + g.count, k) for k, g in enumerate(self.groups)
                                  if g.motion is None)  # fmt: skip
         self.static_boxes = static_boxes  # the guard's fields (box_min, box_max, count, has_solids)
@@ -128,6 +141,10 @@ class MovingWalls:
         for s, (k, kind, centre, half) in enumerate(shapes):
             self.shape_group[s], self.shape_kind[s] = k, kind
             self.shape_centre[s], self.shape_half[s] = centre, half
+            self.shape_reach[s] = half[0] if kind == 1 else math.hypot(*half)
+        for k, g in enumerate(self.groups):
+            x = self.context.boundary.positions[g.first : g.first + g.count]
+            self.body_reach[k] = float(np.hypot(*(x - np.array(g.pivot)).T).max(initial=0.0))
 
     def _bound_speed(self):
         """The fastest a prescribed motion's particles can move, ahead of the step: its key
@@ -191,6 +208,11 @@ class MovingWalls:
             }
             for k in self.body_groups
         ]
+
+    def loads(self):
+        """{"body k": (Fx, Fy)}: the water's force on each body in its last step, N/m."""
+        force = self.force.to_numpy()
+        return {body_name(j): tuple(map(float, force[k])) for j, k in enumerate(self.body_groups)}
 
     def shapes(self):
         """The moving shapes where they are now, as (kind, centre x, centre y, angle, half
@@ -275,9 +297,12 @@ class MovingWalls:
             for k in ti.static(self.body_groups):
                 self.velocity[k] += dt * (self.force[k] / self.mass[k] + g)
                 self.omega[k] += dt * self.torque[k] / self.inertia[k]
+            self._place_shapes()
+            for k in ti.static(self.body_groups):
+                self.touching[k] = self._near_obstacle(k)
             for _ in range(SWEEPS):
                 for first, last, k in ti.static(self.body_ranges):
-                    for b in range(first, last):
+                    for b in range(first, ti.select(self.touching[k] > 0, last, first)):
                         self._contacts(b, k, dt)
             for k in ti.static(self.body_groups):
                 self.offset[k] += ti.cast(dt * self.velocity[k], ti.f32)
@@ -328,15 +353,54 @@ class MovingWalls:
                 self._impulse(k, other, x, self.radius - distance, n, v_other, dt)
 
     @ti.func
+    def _place_shapes(self):
+        """Each shape's centre where its group is now."""
+        for s in range(self.shape_count):
+            k = self.shape_group[s]
+            pivot = self.pivot_of(k)
+            self.shape_world[s] = (
+                pivot + _rotate(self.shape_centre[s] - pivot, self.angle[k]) + self.offset[k]
+            )
+
+    @ti.func
+    def _near_obstacle(self, k):
+        """1 where body k's bounding circle comes within the contacts' reach of an obstacle
+        (else its particles' contact tests are skipped this step)."""
+        c = self.pivot[k] + self.offset[k]
+        reach = self.body_reach[k] + self.radius + LUBRICATION * self.context.spacing
+        near = 0
+        if ti.static(self.walls):
+            for axis in ti.static(range(2)):
+                if c[axis] < reach or self.context.domain[axis] - c[axis] < reach:
+                    near = 1
+        if ti.static(self.static_boxes.has_solids):
+            for s in range(self.static_boxes.count):
+                lo, hi = self.static_boxes.box_min[s], self.static_boxes.box_max[s]
+                distance, _ = _box_distance(c - 0.5 * (lo + hi), 0.5 * (hi - lo))
+                if distance < reach:
+                    near = 1
+        for s in range(self.shape_count):
+            if self.shape_group[s] != k:
+                if (c - self.shape_world[s]).norm() - self.shape_reach[s] < reach:
+                    near = 1
+        return near
+
+    @ti.func
     def _impulse(self, k, other, x, overlap, n, v_other, dt):
         """Where the overlap is positive: the impulse along n that stops body k's point x
         approaching faster than CONTACT_BIAS overlap / dt, split with body `other` (-1 or a
-        motion: immovable), and the friction that stops its sliding up to FRICTION times it."""
-        if overlap > 0.0:
+        motion: immovable), and the friction that stops its sliding up to FRICTION times it.
+        Within LUBRICATION spacings of touching, the squeezed film's: no approach faster than
+        LUBRICATION_SPEED times the gap's fraction of that reach (no friction)."""
+        reach = LUBRICATION * self.context.spacing
+        if overlap > -reach:
             r = x - self.pivot[k] - self.offset[k]
             relative = self._point_velocity(k, x) - v_other
             approach = relative.dot(n)
             target = ti.min(CONTACT_BIAS * overlap / dt, PUSH_OUT)
+            friction = FRICTION
+            if overlap <= 0.0:
+                target, friction = LUBRICATION_SPEED * overlap / reach, 0.0
             if approach < target:
                 tangent = ti.Vector([-n[1], n[0]])
                 rn, rt = _cross(r, n), _cross(r, tangent)
@@ -351,7 +415,7 @@ class MovingWalls:
                     k_t += 1.0 / self.mass[other] + rot * rot / self.inertia[other]
                 j = (target - approach) / k_n
                 slide = relative.dot(tangent)
-                jt = ti.math.clamp(-slide / k_t, -FRICTION * j, FRICTION * j)
+                jt = ti.math.clamp(-slide / k_t, -friction * j, friction * j)
                 impulse = j * n + jt * tangent
                 self.velocity[k] += impulse / self.mass[k]
                 self.omega[k] += _cross(r, impulse) / self.inertia[k]
@@ -404,10 +468,15 @@ class MovingWalls:
     def _guard(self, live):
         """Step 5 of the module's docstring, for fluid 0..live-1."""
         fluid, guard = self.context.fluid, self.context.guard
+        for _ in range(ti.select(live > 0, 1, 0)):
+            self._place_shapes()
         for i in range(live):
             x, v = fluid.x_next[i], fluid.v_next[i]
             for s in range(self.shape_count):
-                x, v = self._stop_at_shape(s, fluid.x[i], x, v)
+                # a move ends inside a shape only within its bounding circle (and a step
+                # moves less than a spacing: none passes through a wall's thickness)
+                if (x - self.shape_world[s]).norm() < self.shape_reach[s] + self.context.spacing:
+                    x, v = self._stop_at_shape(s, fluid.x[i], x, v)
             for axis in ti.static(range(2)):
                 x[axis] = ti.math.clamp(x[axis], guard.margin,
                                         self.context.domain[axis] - guard.margin)  # fmt: skip

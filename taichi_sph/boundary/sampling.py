@@ -33,8 +33,13 @@ def solid_names(scene):
     return (
         *(DOMAIN_WALLS if scene.walls else ()),
         *(f"solid {k + 1}" for k in range(len(scene.solids))),
-        *(f"body {k + 1}" for k in range(len(scene.bodies))),
+        *(body_name(k) for k in range(len(scene.bodies))),
     )
+
+
+def body_name(k):
+    """The name of the scene's k-th body (0 = the first): "body 1", ..."""
+    return f"body {k + 1}"
 
 
 @dataclass(frozen=True)
@@ -110,13 +115,18 @@ def sample_boundaries(scene, spacing, support_radius):
         clockwise = motion.pivot_clockwise or motion.pivot
         groups.append(Group(start, count, motion.pivot, clockwise, shapes, motion=motion))
     first_body = first_solid + len(scene.solids)
+    band = wall_band(spacing, support_radius)
     for k, body in enumerate(scene.bodies):
         start, s = sum(len(x) for x in parts), body.shape
         x, steps = lattice(s.min, s.max, spacing)
+        # a band as deep as the support under its surface: the water never reaches past it
+        # (its mass and inertia are the shape's, not its particles')
         if isinstance(s, Disc):
-            x = x[s.contains(x)]
+            depth = s.radius - np.hypot(*(x - np.array(s.centre)).T)
+            x = x[(depth > 0.0) & (depth < band)]
             shape = (1, s.centre, (s.radius, s.radius))
         else:
+            x = x[np.minimum(x - s.min, np.array(s.max) - x).min(axis=1) < band]
             shape = _box_shape(s)
         count = add(x, steps, first_body + k)
         centre = body.centre

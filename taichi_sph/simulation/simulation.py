@@ -346,10 +346,14 @@ class Simulation:
     def wall_forces(self):
         """The water's force on each solid now, {name: (Fx, Fy)} in N per m of depth, in scene
         order: "floor", "left wall", "right wall", "ceiling" where the domain is walled, then
-        "solid 1", "solid 2"... as the scene lists them (boundary/loads.py): pressure and
-        friction, from the last step's pressures."""
+        "solid 1", "solid 2"... as the scene lists them (boundary/loads.py), then "body 1"...:
+        pressure and friction, from the last step's pressures (a body's as its last step
+        summed it, boundary/moving.py)."""
         forces = self._methods.forces(self.params)
-        return self._loads.forces(self._context.fluid.count, self.dt, self._solver, forces)
+        out = self._loads.forces(self._context.fluid.count, self.dt, self._solver, forces)
+        if self._context.has_moving:  # a body's: what it took in its last step, before it moved
+            out.update(self._context.moving.loads())
+        return out
 
     def bodies(self):
         """The rigid bodies now, in scene order: a dict each with "x" (its centre of mass, m,

@@ -42,11 +42,17 @@ def tank_with_boxes(solver):
 
 
 def free_surface(sim):
-    """The water's surface away from the boxes: the top of the columns in the gaps between
-    them (the top particles' centres plus half a spacing)."""
+    """The water's surface away from the boxes, in the gaps between them: the median over
+    columns a spacing wide of the top particle's centre, plus half a spacing (a median, so a
+    drop thrown up by the sinking box does not count)."""
     x = sim.state()["x"]
-    gaps = ((x[:, 0] > 0.33) & (x[:, 0] < 0.47)) | ((x[:, 0] > 0.73) & (x[:, 0] < 0.87))
-    return np.percentile(x[gaps, 1], 99) + 0.5 * sim.spacing
+    tops = []
+    for lo, hi in ((0.33, 0.47), (0.73, 0.87)):
+        for left in np.arange(lo, hi, sim.spacing):
+            column = x[(x[:, 0] >= left) & (x[:, 0] < left + sim.spacing), 1]
+            if len(column):
+                tops.append(column.max())
+    return np.median(tops) + 0.5 * sim.spacing
 
 
 @pytest.mark.parametrize("solver", ["dfsph", "wcsph"])
