@@ -54,6 +54,9 @@ CONTACT_FILM = 1.0  # spacings of water kept between a body and what it rests on
 LUBRICATION = 3.0
 LUBRICATION_SPEED = 0.1  # m/s
 MOST_KEYS = 64
+# s: the tilt keys' rate ramps up and down over this (a still bucket started at once at
+# 30 degrees/s threw the settled water at its floor, and DFSPH diverged at the step it began)
+TILT_RAMP = 0.3
 
 
 @ti.data_oriented
@@ -90,6 +93,7 @@ class MovingWalls:
         self.mass, self.inertia = scalar(), scalar()
         self.force, self.torque = vec(), scalar()
         self.tilt, self.tilt_rate = scalar(), scalar()  # the window's keys: angle, rad/s
+        self.tilt_speed, self.key_rate = scalar(), scalar()  # the turn now (ramped), rad/s
         self.low, self.high = scalar(), scalar()
         self.rate, self.translation = scalar(), vec()  # of a motion, between start and stop
         self.start, self.stop = scalar(), scalar()
@@ -123,6 +127,7 @@ class MovingWalls:
             m = g.motion
             if m is not None:
                 self.low[k], self.high[k] = m.limits
+                self.key_rate[k] = m.key_rate
                 self.rate[k], self.translation[k] = m.rate, m.velocity
                 self.start[k], self.stop[k] = m.start, min(m.stop, 1e30)
                 self.key_count[k] = len(m.keys)
@@ -168,7 +173,8 @@ class MovingWalls:
     # --- set-up and commands ---------------------------------------------------------------
     def reset(self):
         """Every group back to its pose at t = 0, at rest; the grid binned."""
-        for field in (self.angle, self.omega, self.tilt, self.tilt_rate, self.torque):
+        for field in (self.angle, self.omega, self.tilt, self.tilt_rate, self.tilt_speed,
+                      self.torque):  # fmt: skip
             field.fill(0.0)
         for field in (self.offset, self.velocity, self.force):
             field.fill(0.0)
@@ -286,8 +292,14 @@ class MovingWalls:
         """The motions' poses at t; the bodies' velocities, their contacts and their poses."""
         for k in ti.static(self.motion_groups):
             angle, offset = self._prescribed(k, t)
-            tilted = ti.math.clamp(angle + self.tilt[k] + self.tilt_rate[k] * dt, self.low[k],
+            # a hand's turn: the keys' rate ramps up and down over TILT_RAMP seconds
+            ramp = self.key_rate[k] * dt / TILT_RAMP
+            change = ti.math.clamp(self.tilt_rate[k] - self.tilt_speed[k], -ramp, ramp)
+            self.tilt_speed[k] += change
+            tilted = ti.math.clamp(angle + self.tilt[k] + self.tilt_speed[k] * dt, self.low[k],
                                    self.high[k])  # fmt: skip
+            if tilted != angle + self.tilt[k] + self.tilt_speed[k] * dt:
+                self.tilt_speed[k] = 0.0  # at a limit
             self.tilt[k] = tilted - angle  # held at a limit, the keys do not wind up
             self.angle[k], self.offset[k] = tilted, offset
             self.omega[k] = (tilted - self.last_angle[k]) / dt

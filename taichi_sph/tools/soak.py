@@ -5,7 +5,8 @@ Through the window's own `Controller` (no screen): the stream on from the start,
 surface-tension model switch every simulated second, a drop every half second at a seeded
 random place over the water's box, every three seconds a parameter raised, then lowered
 again, the next one each time, and in a scene with a [[motion]] (the bucket) every four
-seconds the bucket tipped right for a second and back for a second with the held ] and [.
+seconds the bucket tipped right for a second and, half a second later, back for a second
+with the held ] and [.
 After every frame no particle may be outside the domain or inside a wall, a moving one
 included; a SimulationDiverged (the window would pause on it) fails the run.
 """
@@ -142,9 +143,9 @@ def _act(controller, rng, before, now, counts):
     if due(3.0, 2.5):
         controller.press("down")
         counts["tunes"] += 1
-    if controller.sim.scene.motions:  # tip right for a second, back for a second, every 4 s
+    if controller.sim.scene.motions:  # tip right for a second, then back, every 4 s
         phase = now % 4.0
-        held = {"]"} if phase < 1.0 else ({"["} if phase < 2.0 else set())
+        held = {"]"} if phase < 1.0 else ({"["} if 1.5 <= phase < 2.5 else set())
         if due(4.0):
             counts["tilts"] += 1
         controller.hold(held)

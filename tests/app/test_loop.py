@@ -76,10 +76,12 @@ def test_holding_a_bracket_tips_the_bucket_in_the_running_loop(ti_cpu, capsys):
     window = FakeWindow(frames=12, holds={2: ["]"], 8: []})
     assert run(sim, renderer, "test", window=window) == 0
     angle = math.degrees(sim.shapes()[0][3])
-    assert -50.0 <= angle < -0.5  # clockwise while held, within the scene's limits
+    assert -50.0 <= angle < -0.1  # clockwise while held, within the scene's limits
     said = [line for line in capsys.readouterr().out.splitlines() if line.startswith("tilt")]
     assert said == ["tilt: right", "tilt: stopped"]
+    sim.advance(0.4)  # let go: it slows to a stop over 0.3 s, then stays
+    angle = math.degrees(sim.shapes()[0][3])
     sim.advance(0.1)
-    assert math.degrees(sim.shapes()[0][3]) == pytest.approx(angle, abs=1e-4)  # let go: still
+    assert math.degrees(sim.shapes()[0][3]) == pytest.approx(angle, abs=1e-4)
     # the tipped bucket is drawn where it now is
     assert (renderer.draw().to_numpy() != before).any()

@@ -179,7 +179,7 @@ def test_tipping_at_ten_times_the_key_rate_lets_no_water_through_the_bucket():
     sim.tilt(1)
     sim.advance(0.2)
     assert inside_shapes(sim) == 0
-    assert math.degrees(sim.shapes()[0][3]) == pytest.approx(-75.0, abs=1.0)
+    assert math.degrees(sim.shapes()[0][3]) == pytest.approx(-115.0, abs=1.0)  # ramping up
 
 
 def _replace(scene, **changes):
@@ -191,10 +191,12 @@ def _replace(scene, **changes):
 def test_the_bucket_tilts_only_while_a_key_is_held_and_stops_at_its_limit():
     sim = Simulation.from_scene("bucket", particles=300)
     sim.tilt(-1)
-    sim.advance(0.5)
-    angle = math.degrees(sim.shapes()[0][3])
-    assert angle == pytest.approx(-15.0, abs=0.1)  # 30 degrees/s for 0.5 s, clockwise
+    sim.advance(0.5)  # 30 degrees/s, clockwise, reached over the first 0.3 s
+    assert math.degrees(sim.shapes()[0][3]) == pytest.approx(-10.5, abs=0.25)
     sim.tilt(0)
+    sim.advance(0.4)  # and lost over 0.3 s once let go: 0.5 s of the full rate in all
+    angle = math.degrees(sim.shapes()[0][3])
+    assert angle == pytest.approx(-15.0, abs=0.25)
     sim.advance(0.2)
     assert math.degrees(sim.shapes()[0][3]) == pytest.approx(angle, abs=1e-4)
     sim.tilt(-1)
