@@ -171,7 +171,7 @@ def test_ctrl_c_keeps_the_frames_so_far(tmp_path):
             "--scene",
             "drop",
             "--duration",
-            "30",
+            "60",
             "--size",
             "64x64",
             "--out",
@@ -184,7 +184,9 @@ def test_ctrl_c_keeps_the_frames_so_far(tmp_path):
         text=True,
     )
     assert "taichi_sph: scene drop" in proc.stderr.readline()  # set up; the loop starts now
-    time.sleep(4.0)
+    # long enough for the first frames' compile on a loaded machine (4 s caught only one frame
+    # while a soak ran beside the suite), short of the 60 s the run would take
+    time.sleep(12.0)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 130, err
