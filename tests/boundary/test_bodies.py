@@ -3,6 +3,7 @@ kept between a body and the water, a bucket that tips and pours, no water throug
 wall, and the scene's checks."""
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -169,8 +170,8 @@ def test_the_tip_scene_pours_the_bucket_out_and_no_water_goes_through_it(solver)
 def test_tipping_at_ten_times_the_key_rate_lets_no_water_through_the_bucket():
     scene = Scene.load("tip")
     motion = scene.motions[0]
-    fast = type(motion)(**{**motion.__dict__, "keys": (), "key_rate": 10 * motion.key_rate})
-    sim = Simulation(Scene.with_params(_replace(scene, motions=(fast,)), particles=600))
+    fast = replace(motion, keys=(), key_rate=10 * motion.key_rate)
+    sim = Simulation(replace(scene, motions=(fast,)).with_params(particles=600))
     sim.tilt(-1)  # the keys, held: clockwise at 300 degrees/s
     for _ in range(8):
         sim.advance(0.1)
@@ -180,12 +181,6 @@ def test_tipping_at_ten_times_the_key_rate_lets_no_water_through_the_bucket():
     sim.advance(0.2)
     assert inside_shapes(sim) == 0
     assert math.degrees(sim.shapes()[0][3]) == pytest.approx(-115.0, abs=1.0)  # ramping up
-
-
-def _replace(scene, **changes):
-    from dataclasses import replace
-
-    return replace(scene, **changes)
 
 
 def test_the_bucket_tilts_only_while_a_key_is_held_and_stops_at_its_limit():
