@@ -48,7 +48,7 @@ class BoundaryModel_Akinci2012:
         # sum_b V_b (y_i - y_b) grad W_ib: the mirrored pressure's hydrostatic part, per g
         self.head = ti.Vector.field(2, ti.f32, shape=max(1, context.fluid.capacity))
         # sum_b V_b v_b . grad W_ib: the moving walls' share of the density rate
-        self.moving = context.moving is not None
+        self.moving = context.has_moving
         self.wall_motion = ti.field(
             ti.f32, shape=max(1, context.fluid.capacity) if self.moving else 1
         )

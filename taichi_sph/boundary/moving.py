@@ -368,11 +368,7 @@ class MovingWalls:
     def _place_shapes(self):
         """Each shape's centre where its group is now."""
         for s in range(self.shape_count):
-            k = self.shape_group[s]
-            pivot = self.pivot_of(k)
-            self.shape_world[s] = (
-                pivot + _rotate(self.shape_centre[s] - pivot, self.angle[k]) + self.offset[k]
-            )
+            self.shape_world[s] = self._world(self.shape_group[s], self.shape_centre[s])
 
     @ti.func
     def _near_obstacle(self, k):
@@ -443,12 +439,23 @@ class MovingWalls:
     @ti.func
     def pivot_of(self, k):
         """Group k's pivot at its present angle."""
-        return ti.select(self.angle[k] >= 0.0, self.pivot[k], self.pivot_clockwise[k])
+        return self._pivot_at(k, self.angle[k])
+
+    @ti.func
+    def _pivot_at(self, k, angle):
+        """Group k's pivot at `angle`: the clockwise one below 0."""
+        return ti.select(angle >= 0.0, self.pivot[k], self.pivot_clockwise[k])
+
+    @ti.func
+    def _world(self, k, rest):
+        """Where group k's pose now carries its rest-frame point `rest`."""
+        pivot = self.pivot_of(k)
+        return pivot + _rotate(rest - pivot, self.angle[k]) + self.offset[k]
 
     @ti.func
     def _local(self, k, x, angle, offset):
         """The rest-frame point of group k that its pose (angle, offset) carries to x."""
-        pivot = ti.select(angle >= 0.0, self.pivot[k], self.pivot_clockwise[k])
+        pivot = self._pivot_at(k, angle)
         return pivot + _rotate(x - offset - pivot, -angle)
 
     @ti.func
@@ -469,8 +476,7 @@ class MovingWalls:
         boundary = self.context.boundary
         for p in range(ti.select(live > 0, self.count, 0)):
             k = self.group[p]
-            pivot = self.pivot_of(k)
-            x = pivot + _rotate(self.rest[p] - pivot, self.angle[k]) + self.offset[k]
+            x = self._world(k, self.rest[p])
             boundary.x[self.first + p] = x
             v = self._point_velocity(k, x)
             boundary.v[self.first + p] = v
@@ -524,8 +530,7 @@ class MovingWalls:
                     guard.hits[None] += 1
                     hit = 1
             if hit:  # else the move stands as it was, bit for bit
-                pivot = ti.select(self.angle[k] >= 0.0, self.pivot[k], self.pivot_clockwise[k])
-                x = pivot + _rotate(q + centre - pivot, self.angle[k]) + self.offset[k]
+                x = self._world(k, q + centre)
                 v_out = wall + _rotate(u_new, self.angle[k])
                 if self.mass[k] > 0.0:  # a body takes the momentum the particle lost
                     impulse = self.context.mass * (v - v_out)

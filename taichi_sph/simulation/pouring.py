@@ -83,11 +83,13 @@ def free_points(points, fluid_x, scene, spacing, clearance=0.99, shapes=None):
 
 
 def shape_distance(points, row):
-    """Distance (k,) of the points (k, 2) outside one of Simulation.shapes's rows (0 inside)."""
+    """Signed distance (k,) of the points (k, 2) from one of Simulation.shapes's rows: positive
+    outside, negative inside (by the depth to the nearest face)."""
     kind, cx, cy, angle, hx, hy, _ = row
     r = np.asarray(points, np.float64) - (cx, cy)
     if kind == 1:
-        return np.maximum(np.hypot(r[:, 0], r[:, 1]) - hx, 0.0)
+        return np.hypot(r[:, 0], r[:, 1]) - hx
     c, s = np.cos(angle), np.sin(angle)
     q = np.stack([c * r[:, 0] + s * r[:, 1], -s * r[:, 0] + c * r[:, 1]], 1)  # the box's frame
-    return np.hypot(*np.maximum(np.abs(q) - (hx, hy), 0.0).T)
+    d = np.abs(q) - (hx, hy)
+    return np.hypot(*np.maximum(d, 0.0).T) + np.minimum(d.max(axis=1), 0.0)

@@ -23,6 +23,7 @@ from .. import registry
 from ..app.controls import Controller
 from ..io.render import Renderer
 from ..simulation import Simulation
+from ..simulation.pouring import shape_distance
 
 FRAME = 1.0 / 30.0  # simulated seconds a frame covers, as the window's at real time
 
@@ -66,19 +67,8 @@ def leaked(sim):
     for box in sim.scene.static_solids:
         out |= np.all((x > np.array(box.min) + margin) & (x < np.array(box.max) - margin), axis=1)
     for row in sim.shapes():
-        out |= inside_shape(x, row, margin)
+        out |= shape_distance(x, row) < -margin
     return int(out.sum())
-
-
-def inside_shape(x, row, margin):
-    """Mask of the points x (n, 2) more than `margin` inside one of Simulation.shapes's rows."""
-    kind, cx, cy, angle, hx, hy, _ = row
-    r = x - (cx, cy)
-    if kind == 1:
-        return np.hypot(r[:, 0], r[:, 1]) < hx - margin
-    c, s = math.cos(angle), math.sin(angle)
-    q = np.stack([c * r[:, 0] + s * r[:, 1], -s * r[:, 0] + c * r[:, 1]], 1)
-    return (np.abs(q[:, 0]) < hx - margin) & (np.abs(q[:, 1]) < hy - margin)
 
 
 def run(solver=None, seconds=60.0, seed=1, scene="bucket", particles=None, quiet=True):
