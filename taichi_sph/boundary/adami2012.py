@@ -25,19 +25,19 @@ class BoundaryPressure_Adami2012:
         self.wet = ti.field(ti.i32, shape=size)  # 1: fluid within a neighbour list's reach
         self.wet_index = ti.field(ti.i32, shape=size)  # the wet ones, first wet_count entries
         self.wet_count = ti.field(ti.i32, shape=())
-        # the moving walls' particles (after the static ones) are extrapolated every step
+        # the moving walls' particles (after the static ones): while their groups move they
+        # are extrapolated every step; at rest they keep to the wet list like the static ones
         self.static_count = context.boundary.static_count
         self.moving_count = context.boundary.count - self.static_count
 
     @ti.func
     def find_wet(self, nb):
         """List the wall particles with fluid within a neighbour list's reach: until the next
-        rebuild no others can come within the support of any fluid. The rest keep p = 0 and
-        the rest density. (Most of a scene's wall particles are dry: the bucket's 966 at 625
-        particles took a fifth of a step.) Of the static walls only: the moving ones move
-        against the lists."""
+        rebuild no others can come within the support of any fluid, as long as the walls do
+        not move. The rest keep p = 0 and the rest density. (Most of a scene's wall particles
+        are dry: the bucket's 966 at 625 particles took a fifth of a step.) A moving group's
+        particles count from here until it moves (`boundary.moved`)."""
         boundary = self.context.boundary
-        nb = ti.min(nb, self.static_count)
         for b in range(nb):
             found = 0
             self.context.fluid_grid.for_each_neighbour(
@@ -48,6 +48,7 @@ class BoundaryPressure_Adami2012:
                 self.p[b], self.rho[b] = 0.0, self.context.physics.rest_density[None]
         if nb > 0:
             self.wet_count[None] = 0
+            boundary.moved[None] = 0
         if ti.static(self.context.serial):
             ti.loop_config(serialize=True)  # in wall order, so runs are reproducible
             for b in range(nb):
@@ -69,21 +70,25 @@ class BoundaryPressure_Adami2012:
     def extrapolate(self, live, density_of: ti.template()):
         """Eq. 27, p_b = sum_f (p_f + rho_f g (y_f - y_b)) W_bf / sum_f W_bf, on the wet wall
         particles (none where `live` is 0); then rho_b = density_of(p_b), the solver's
-        equation of state inverted (eq. 28). The moving walls' particles take part every
-        step (their own fluid scan finds out whether any water is near)."""
-        for w in range(ti.select(live > 0, self.wet_count[None] + self.moving_count, 0)):
-            b = self.static_count + w - self.wet_count[None]
-            if w < self.wet_count[None]:
+        equation of state inverted (eq. 28). Once a moving group has moved since the lists,
+        every moving particle takes part (its own fluid scan finds out whether water is near)
+        instead of the moving ones of the wet list."""
+        wet = self.wet_count[None]
+        moving = ti.select(self.context.boundary.moved[None] > 0, self.moving_count, 0)
+        for w in range(ti.select(live > 0, wet + moving, 0)):
+            b = self.static_count + w - wet
+            if w < wet:
                 b = self.wet_index[w]
-            acc = ti.Vector([0.0, 0.0])
-            self.context.fluid_grid.for_each_neighbour(
-                b, self.context.boundary.x[b], self._extrapolate_pressure, acc
-            )
-            p = 0.0
-            if acc[1] > 0.0:
-                p = ti.max(acc[0] / acc[1], 0.0)
-            self.p[b] = p
-            self.rho[b] = density_of(p)
+            if w >= wet or b < self.static_count or moving == 0:
+                acc = ti.Vector([0.0, 0.0])
+                self.context.fluid_grid.for_each_neighbour(
+                    b, self.context.boundary.x[b], self._extrapolate_pressure, acc
+                )
+                p = 0.0
+                if acc[1] > 0.0:
+                    p = ti.max(acc[0] / acc[1], 0.0)
+                self.p[b] = p
+                self.rho[b] = density_of(p)
 
     @ti.func
     def _extrapolate_pressure(self, b, f, acc: ti.template()):

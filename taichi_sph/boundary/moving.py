@@ -89,6 +89,10 @@ class MovingWalls:
         self.velocity = ti.Vector.field(2, real, shape=gc)
         self.angle, self.offset = scalar(), vec()
         self.last_angle, self.last_offset = scalar(), vec()
+        # (cos, sin) of angle and of last_angle, made once a step: the guard turns every
+        # fluid particle near a shape into its frame, and the trigonometry there was a sixth
+        # of a still bucket's WCSPH step
+        self.turn, self.last_turn = vec(), vec()
         self.pivot, self.pivot_clockwise = vec(), vec()
         self.mass, self.inertia = scalar(), scalar()
         self.force, self.torque = vec(), scalar()
@@ -101,6 +105,7 @@ class MovingWalls:
         self.key_count = ti.field(ti.i32, shape=gc)
         self.time0 = ti.field(ti.f32, shape=())  # the batch's start, s
         self.max_speed = ti.field(ti.f32, shape=())  # the fastest wall particle's last step
+        self.still_steps = ti.field(ti.i32, shape=())  # since a group last moved
         self.speed_bound = ti.field(ti.f32, shape=())  # the motions' fastest, ahead of time
         n = max(1, self.count)
         self.rest = ti.Vector.field(2, ti.f32, shape=n)
@@ -191,8 +196,13 @@ class MovingWalls:
             self.offset[k] = offset
         for k in range(self.angle.shape[0]):
             self.last_angle[k], self.last_offset[k] = self.angle[k], self.offset[k]
+        self._place_shapes()
+        for k in range(self.angle.shape[0]):
+            self.last_turn[k] = self.turn[k]
         self._place_particles_where(1)
         self.grid.rebin(self.context.boundary.x, 1)
+        self.context.boundary.moved[None] = 1
+        self.still_steps[None] = 0
 
     def set_tilt(self, direction):
         """The tilt keys: every prescribed motion turns at its key rate, anticlockwise for
@@ -253,14 +263,24 @@ class MovingWalls:
             for k in range(self.angle.shape[0]):
                 self.force[k], self.torque[k] = ti.Vector([0.0, 0.0]), 0.0
                 self.last_angle[k], self.last_offset[k] = self.angle[k], self.offset[k]
+                self.last_turn[k] = self.turn[k]
         if ti.static(len(self.body_groups) > 0):
             self._loads(live, dt, solver, forces)
         if live > 0:
             self._move_groups(dt, self.time0[None] + elapsed + dt)
         for _ in range(ti.select(live > 0, 1, 0)):
+            self._place_shapes()
             self.max_speed[None] = 0.0
-        self._place_particles_where(live)
-        self.grid.rebin(self.context.boundary.x, live)
+            self.still_steps[None] += 1
+            for k in range(self.angle.shape[0]):
+                offset = self.offset[k] - self.last_offset[k]
+                if self.angle[k] != self.last_angle[k] or offset.dot(offset) > 0.0:
+                    self.context.boundary.moved[None] = 1
+                    self.still_steps[None] = 0
+        # nothing to place after a still step that followed another (the velocities are 0)
+        placed = ti.select(self.still_steps[None] < 2, live, 0)
+        self._place_particles_where(placed)
+        self.grid.rebin(self.context.boundary.x, placed)
         self._guard(live)
 
     @ti.func
@@ -366,7 +386,9 @@ class MovingWalls:
 
     @ti.func
     def _place_shapes(self):
-        """Each shape's centre where its group is now."""
+        """Each group's turn and each shape's centre where its group is now."""
+        for k in range(self.angle.shape[0]):
+            self.turn[k] = ti.Vector([ti.cos(self.angle[k]), ti.sin(self.angle[k])])
         for s in range(self.shape_count):
             self.shape_world[s] = self._world(self.shape_group[s], self.shape_centre[s])
 
@@ -450,25 +472,29 @@ class MovingWalls:
     def _world(self, k, rest):
         """Where group k's pose now carries its rest-frame point `rest`."""
         pivot = self.pivot_of(k)
-        return pivot + _rotate(rest - pivot, self.angle[k]) + self.offset[k]
+        return pivot + _rotate(rest - pivot, self.turn[k]) + self.offset[k]
 
     @ti.func
-    def _local(self, k, x, angle, offset):
-        """The rest-frame point of group k that its pose (angle, offset) carries to x."""
+    def _local(self, k, x, last: ti.template()):
+        """The rest-frame point of group k that its pose now (last: before the step) carries
+        to x."""
+        angle, offset, turn = self.angle[k], self.offset[k], self.turn[k]
+        if ti.static(last):
+            angle, offset, turn = self.last_angle[k], self.last_offset[k], self.last_turn[k]
         pivot = self._pivot_at(k, angle)
-        return pivot + _rotate(x - offset - pivot, -angle)
+        return pivot + _unrotate(x - offset - pivot, turn)
 
     @ti.func
     def _shape_distance(self, s, x):
         """(signed distance, outward normal in the world) of x from shape s where it is now."""
         k = self.shape_group[s]
-        q = self._local(k, x, self.angle[k], self.offset[k]) - self.shape_centre[s]
+        q = self._local(k, x, False) - self.shape_centre[s]
         distance, n = _box_distance(q, self.shape_half[s])
         if self.shape_kind[s] == 1:
             radius = q.norm()
             distance = radius - self.shape_half[s][0]
             n = q / ti.max(radius, 1e-12)
-        return distance, _rotate(n, self.angle[k])
+        return distance, _rotate(n, self.turn[k])
 
     # --- the particles and the fluid's guard -----------------------------------------------------
     @ti.func
@@ -484,10 +510,8 @@ class MovingWalls:
 
     @ti.func
     def _guard(self, live):
-        """Step 5 of the module's docstring, for fluid 0..live-1."""
+        """Step 5 of the module's docstring, for fluid 0..live-1 (the shapes placed)."""
         fluid, guard = self.context.fluid, self.context.guard
-        for _ in range(ti.select(live > 0, 1, 0)):
-            self._place_shapes()
         for i in range(live):
             x, v = fluid.x_next[i], fluid.v_next[i]
             for s in range(self.shape_count):
@@ -506,12 +530,12 @@ class MovingWalls:
         its last pose to its new one), with the speed into it taken away."""
         k, guard = self.shape_group[s], self.context.guard
         centre, half = self.shape_centre[s], self.shape_half[s]
-        q0 = self._local(k, x_old, self.last_angle[k], self.last_offset[k]) - centre
-        q1 = self._local(k, x_new, self.angle[k], self.offset[k]) - centre
+        q0 = self._local(k, x_old, True) - centre
+        q1 = self._local(k, x_new, False) - centre
         x, v_out = x_new, v
         if all(ti.min(q0, q1) <= half) and all(ti.max(q0, q1) >= -half):
             wall = self._point_velocity(k, x_new)
-            u = _rotate(v - wall, -self.angle[k])  # the relative velocity, in the shape's frame
+            u = _unrotate(v - wall, self.turn[k])  # the relative velocity, in the shape's frame
             q, u_new, hit = q1, u, 0
             if self.shape_kind[s] == 0:
                 hits = guard.hits[None]
@@ -531,7 +555,7 @@ class MovingWalls:
                     hit = 1
             if hit:  # else the move stands as it was, bit for bit
                 x = self._world(k, q + centre)
-                v_out = wall + _rotate(u_new, self.angle[k])
+                v_out = wall + _rotate(u_new, self.turn[k])
                 if self.mass[k] > 0.0:  # a body takes the momentum the particle lost
                     impulse = self.context.mass * (v - v_out)
                     r = x - self.pivot[k] - self.offset[k]
@@ -541,9 +565,17 @@ class MovingWalls:
 
 
 @ti.func
-def _rotate(r, angle):
-    c, s = ti.cos(angle), ti.sin(angle)
+def _rotate(r, turn):
+    """r turned by the angle whose (cos, sin) is `turn`."""
+    c, s = turn[0], turn[1]
     return ti.Vector([c * r[0] - s * r[1], s * r[0] + c * r[1]])
+
+
+@ti.func
+def _unrotate(r, turn):
+    """r turned back by the angle whose (cos, sin) is `turn`."""
+    c, s = turn[0], turn[1]
+    return ti.Vector([c * r[0] + s * r[1], -s * r[0] + c * r[1]])
 
 
 @ti.func

@@ -127,6 +127,9 @@ class BoundaryParticles:
         self.v = ti.Vector.field(2, ti.f32, shape=size)
         self.mass = ti.field(ti.f32, shape=size)
         self.solid = ti.field(ti.i32, shape=size)
+        # 1: a moving group has moved since the fluid's neighbour lists were built (set by
+        # boundary/moving.py, cleared by whoever keeps a list of the walls near the water)
+        self.moved = ti.field(ti.i32, shape=())
         self.positions = np.asarray(positions, np.float32)
         self.masses = np.asarray(masses, np.float32)
         self.solids = np.asarray(solids, np.int32)
