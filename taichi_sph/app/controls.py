@@ -12,7 +12,7 @@ import numpy as np
 
 from .. import registry
 from ..boundary.sampling import DOMAIN_WALLS
-from ..config.errors import ConfigError, SimulationDiverged
+from ..config.errors import ConfigError, NoRoom, SimulationDiverged
 from ..io import export
 from ..io.render import COLOURINGS
 
@@ -26,6 +26,7 @@ KEY_MAP = (
     ("cycle_solver", ("v",), "pressure solver: " + " / ".join(SOLVERS)),
     ("toggle_stream", ("s",), "start / stop a stream from above"),
     ("drop", ("d", "lmb"), "drop water at the mouse"),
+    ("drop_box", ("b",), "drop a box at the mouse (it floats)"),
     ("toggle_pause", ("space",), "pause / resume"),
     ("step_once", ("n",), "one time step (pauses)"),
     ("reset", ("r",), "reset the scene"),
@@ -171,6 +172,19 @@ class Controller:
             )
         else:
             self.say(f"drop: {fitted} particles at {where}")
+
+    def drop_box(self):
+        point = self.renderer.domain_point(self.cursor)
+        if point is None:
+            self.say("box: the pointer is not over the water's box")
+            return
+        try:
+            self.sim.drop_box(point)
+        except NoRoom as err:
+            self.say(f"box: {err}")
+            return
+        left = self.sim.spare_boxes()[0]
+        self.say(f"box: dropped at ({point[0]:.2f}, {point[1]:.2f}), {left} left (r resets)")
 
     def toggle_pause(self):
         self.paused = not self.paused

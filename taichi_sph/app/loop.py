@@ -10,7 +10,7 @@ import os
 import time
 
 from .. import registry
-from . import ROOM
+from . import ROOM, WINDOW_SPARE_BOXES
 from .controls import HELD_KEYS, Controller, help_rows
 from .window import open_window
 from .worker import RemoteSimulation
@@ -52,11 +52,13 @@ def picture(window, scene):
 
 
 def with_room(scene):
-    """The scene with capacity for spills and drops where it asks for an automatic one."""
+    """The scene with capacity for spills and drops where it asks for an automatic one, and
+    WINDOW_SPARE_BOXES boxes for the b key where it asks for none."""
     params = {**registry.PARAMETERS.defaults(), **scene.params}
-    if params["capacity"]:
-        return scene
-    return scene.with_params(capacity=ROOM * params["particles"])
+    room = {} if params["capacity"] else {"capacity": ROOM * params["particles"]}
+    if "spare_boxes" not in scene.params:
+        room["spare_boxes"] = WINDOW_SPARE_BOXES
+    return scene.with_params(**room)
 
 
 class Pacer:

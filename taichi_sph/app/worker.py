@@ -23,9 +23,9 @@ import taichi as ti
 
 from .. import registry
 from ..config import errors, runtime
-from ..config.errors import ConfigError, SimulationDiverged, SPHError
+from ..config.errors import ConfigError, NoRoom, SimulationDiverged, SPHError
 from ..simulation import ParticleView
-from ..simulation.pouring import free_points
+from ..simulation.pouring import check_box_room, free_points
 
 # what an advance reports back, besides the particles (Simulation's own attributes)
 FIELDS = ("x", "v", "rho", "p")  # the particles' arrays in the shared block, in its order
@@ -76,7 +76,10 @@ def _serve(connection, scene, arch):
                     sim.advance(*args)
                     result = None
                 else:
-                    result = getattr(sim, name)(*args)
+                    try:
+                        result = getattr(sim, name)(*args)
+                    except NoRoom as err:  # the water moved in since the window's check
+                        result = str(err)
                 _publish(sim, arrays)
                 connection.send(("ok", (result, _mirror(sim))))
             except SimulationDiverged as err:
@@ -106,6 +109,7 @@ def _mirror(sim):
     out = {name: getattr(sim, name) for name in MIRRORED}
     out.update(params=dict(sim.params), status=sim.status(), pouring=sim.is_pouring(),
                wall_forces=sim.wall_forces(), bodies=sim.bodies(), shapes=sim.shapes(),
+               spare_boxes=sim.spare_boxes(),
                tunable=sim.tunable_params(), scales=sim.view().scales)  # fmt: skip
     return out
 
@@ -168,6 +172,7 @@ class RemoteSimulation:
         self._replies = []  # what the worker owes, oldest first: "advance" or "command"
         self._added = []  # positions added since the last snapshot (the worker's next one has them)
         self.requested_at = -float("inf")  # perf_counter() up to which advances cover wall time
+        self._boxes_owed = 0  # drop_box calls the worker has not answered yet
         self._apply(facts)
         self._upload()
 
@@ -213,6 +218,7 @@ class RemoteSimulation:
         self._tunable, self._scales = tuple(mirror["tunable"]), mirror["scales"]
         self._wall_forces = mirror["wall_forces"]
         self._bodies, self._shapes = mirror["bodies"], mirror["shapes"]
+        self._spare_boxes = mirror["spare_boxes"]
 
     def _take(self, block):
         """Take the answers that have come (all that are owed, with `block`), oldest first,
@@ -225,6 +231,7 @@ class RemoteSimulation:
                 result = self._settle(*self._receive())
                 if kind == "advance":
                     advanced += self.time - before
+                self._boxes_owed -= kind == "box"
         finally:
             if not self._replies:  # the shared block is the worker's latest, and it is idle
                 self._upload()
@@ -305,6 +312,18 @@ class RemoteSimulation:
 
     def tilt(self, direction):
         self._post("tilt", int(direction))
+
+    def drop_box(self, centre):
+        """As Simulation.drop_box, checked here from the last snapshot (its spare boxes less
+        those dropped since, and the free points) and sent without waiting."""
+        left, half = self._spare_boxes
+        check_box_room(self.free_points, centre, half, self.spacing, left - self._boxes_owed)
+        self._boxes_owed += 1
+        self._post("drop_box", tuple(map(float, centre)), kind="box")
+
+    def spare_boxes(self):
+        left, half = self._spare_boxes
+        return left - self._boxes_owed, half
 
     def coefficients(self):
         return self._call("coefficients")

@@ -28,7 +28,6 @@ class BoundaryPressure_Adami2012:
         # the moving walls' particles (after the static ones): while their groups move they
         # are extrapolated every step; at rest they keep to the wet list like the static ones
         self.static_count = context.boundary.static_count
-        self.moving_count = context.boundary.count - self.static_count
 
     @ti.func
     def find_wet(self, nb):
@@ -38,6 +37,7 @@ class BoundaryPressure_Adami2012:
         are dry: the bucket's 966 at 625 particles took a fifth of a step.) A moving group's
         particles count from here until it moves (`boundary.moved`)."""
         boundary = self.context.boundary
+        nb = ti.min(nb, boundary.in_use[None])
         for b in range(nb):
             found = 0
             self.context.fluid_grid.for_each_neighbour(
@@ -74,7 +74,8 @@ class BoundaryPressure_Adami2012:
         every moving particle takes part (its own fluid scan finds out whether water is near)
         instead of the moving ones of the wet list."""
         wet = self.wet_count[None]
-        moving = ti.select(self.context.boundary.moved[None] > 0, self.moving_count, 0)
+        boundary = self.context.boundary
+        moving = ti.select(boundary.moved[None] > 0, boundary.in_use[None] - self.static_count, 0)
         for w in range(ti.select(live > 0, wet + moving, 0)):
             b = self.static_count + w - wet
             if w < wet:

@@ -71,6 +71,8 @@ class MovingWalls:
         self.first = context.boundary.static_count
         self.count = context.boundary.count - self.first
         self.body_groups = tuple(k for k, g in enumerate(self.groups) if g.motion is None)
+        # the spare boxes (sampling.py), last: inactive until drop_box, then bodies like the rest
+        self.spare_groups = tuple(k for k, g in enumerate(self.groups) if g.spare)
         self.motion_groups = tuple(k for k, g in enumerate(self.groups) if g.motion is not None)
         # a body's particle touches an obstacle this far from it: its own half spacing and
         # a layer of water, which the SPH cannot drain from under a body and which, squeezed
@@ -120,6 +122,7 @@ class MovingWalls:
         self.shape_reach = ti.field(ti.f32, shape=sc)  # its bounding circle's radius
         self.body_reach = ti.field(ti.f32, shape=gc)  # a group's particles' farthest from P
         self.touching = ti.field(ti.i32, shape=gc)  # 1: near enough an obstacle for contacts
+        self.active = ti.field(ti.i32, shape=gc)  # 0: a spare box not dropped yet
         self.body_ranges = tuple((g.first, g.first + g.count, k) for k, g in enumerate(self.groups)
                                  if g.motion is None)  # fmt: skip
         self.static_boxes = static_boxes  # the guard's fields (box_min, box_max, count, has_solids)
@@ -185,6 +188,9 @@ class MovingWalls:
             field.fill(0.0)
         for k, g in enumerate(self.groups):
             self.velocity[k] = g.velocity
+            self.active[k] = int(not g.spare)
+        spares = [self.groups[k].first for k in self.spare_groups]
+        self.context.boundary.in_use[None] = min(spares, default=self.context.boundary.count)
         self.time0[None] = 0.0
         self._start()
 
@@ -194,15 +200,50 @@ class MovingWalls:
             angle, offset = self._prescribed(k, 0.0)
             self.angle[k] = ti.math.clamp(angle, self.low[k], self.high[k])
             self.offset[k] = offset
+        self._placed()
+
+    @ti.func
+    def _placed(self):
+        """The particles and the grid where the groups' poses are now, their last poses the
+        same."""
         for k in range(self.angle.shape[0]):
             self.last_angle[k], self.last_offset[k] = self.angle[k], self.offset[k]
         self._place_shapes()
         for k in range(self.angle.shape[0]):
             self.last_turn[k] = self.turn[k]
         self._place_particles_where(1)
-        self.grid.rebin(self.context.boundary.x, 1)
+        self.grid.rebin(self.context.boundary.x, 1, self._in_use())
         self.context.boundary.moved[None] = 1
         self.still_steps[None] = 0
+
+    @ti.func
+    def _in_use(self):
+        """The moving particles in use (the spare boxes not dropped yet are the rest)."""
+        return self.context.boundary.in_use[None] - self.first
+
+    def spares_left(self):
+        """How many spare boxes drop_box can still drop."""
+        return sum(1 for k in self.spare_groups if not self.active[k])
+
+    def spare_half(self):
+        """A spare box's half width and half height, m (None: the run keeps none)."""
+        return self.groups[self.spare_groups[0]].shapes[0][2] if self.spare_groups else None
+
+    def drop_box(self, centre):
+        """The next spare box into the run, centred at `centre` (m), level and at rest: a body
+        from now on. The caller has checked that it fits (Simulation.drop_box)."""
+        k = next(k for k in self.spare_groups if not self.active[k])
+        g = self.groups[k]
+        self.active[k] = 1
+        self.context.boundary.in_use[None] = g.first + g.count
+        self.angle[k], self.omega[k] = 0.0, 0.0
+        self.offset[k] = (centre[0] - g.pivot[0], centre[1] - g.pivot[1])
+        self.velocity[k] = (0.0, 0.0)
+        self._drop()
+
+    @ti.kernel
+    def _drop(self):
+        self._placed()
 
     def set_tilt(self, direction):
         """The tilt keys: every prescribed motion turns at its key rate, anticlockwise for
@@ -223,19 +264,27 @@ class MovingWalls:
                 "omega": float(omega[k]),
             }
             for k in self.body_groups
+            if self.active[k]
         ]
 
     def loads(self):
         """{"body k": (Fx, Fy)}: the water's force on each body in its last step, N/m."""
-        force = self.force.to_numpy()
-        return {body_name(j): tuple(map(float, force[k])) for j, k in enumerate(self.body_groups)}
+        force, active = self.force.to_numpy(), self.active.to_numpy()
+        return {
+            body_name(j): tuple(map(float, force[k]))
+            for j, k in enumerate(self.body_groups)
+            if active[k]
+        }
 
     def shapes(self):
         """The moving shapes where they are now, as (kind, centre x, centre y, angle, half
         width, half height, is a body) rows: for drawing and for placing new water."""
         angle, offset = self.angle.to_numpy(), self.offset.to_numpy()
+        active = self.active.to_numpy()
         rows = []
         for k, g in enumerate(self.groups):
+            if not active[k]:
+                continue
             pivot = np.array(g.pivot if angle[k] >= 0 else g.pivot_clockwise)
             c, s = math.cos(angle[k]), math.sin(angle[k])
             for kind, centre, half in g.shapes:
@@ -280,14 +329,14 @@ class MovingWalls:
         # nothing to place after a still step that followed another (the velocities are 0)
         placed = ti.select(self.still_steps[None] < 2, live, 0)
         self._place_particles_where(placed)
-        self.grid.rebin(self.context.boundary.x, placed)
+        self.grid.rebin(self.context.boundary.x, placed, self._in_use())
         self._guard(live)
 
     @ti.func
     def _loads(self, live, dt, solver: ti.template(), forces: ti.template()):
         ctx = self.context
         for first, last, k in ti.static(self.body_ranges):
-            for b in range(first, ti.select(live > 0, last, first)):
+            for b in range(first, ti.select(live > 0 and self.active[k] > 0, last, first)):
                 acc = ti.Vector([0.0, 0.0, 0.0])
                 ctx.fluid_grid.for_each_neighbour(
                     b, ctx.boundary.x[b], ti.static(self._load_pair(dt, solver, forces)), acc
@@ -327,11 +376,12 @@ class MovingWalls:
         if ti.static(len(self.body_groups) > 0):
             g = ti.Vector([0.0, -self.context.gravity[None]])
             for k in ti.static(self.body_groups):
-                self.velocity[k] += dt * (self.force[k] / self.mass[k] + g)
-                self.omega[k] += dt * self.torque[k] / self.inertia[k]
+                if self.active[k]:
+                    self.velocity[k] += dt * (self.force[k] / self.mass[k] + g)
+                    self.omega[k] += dt * self.torque[k] / self.inertia[k]
             self._place_shapes()
             for k in ti.static(self.body_groups):
-                self.touching[k] = self._near_obstacle(k)
+                self.touching[k] = self._near_obstacle(k) * self.active[k]
             for _ in range(SWEEPS):
                 for first, last, k in ti.static(self.body_ranges):
                     for b in range(first, ti.select(self.touching[k] > 0, last, first)):
@@ -379,7 +429,7 @@ class MovingWalls:
                 self._impulse(k, -1, x, self.radius - distance, n, ti.Vector([0.0, 0.0]), dt)
         for s in range(self.shape_count):
             other = self.shape_group[s]
-            if other != k:
+            if other != k and self.active[other]:
                 distance, n = self._shape_distance(s, x)
                 v_other = self._point_velocity(other, x)
                 self._impulse(k, other, x, self.radius - distance, n, v_other, dt)
@@ -410,7 +460,7 @@ class MovingWalls:
                 if distance < reach:
                     near = 1
         for s in range(self.shape_count):
-            if self.shape_group[s] != k:
+            if self.shape_group[s] != k and self.active[self.shape_group[s]]:
                 if (c - self.shape_world[s]).norm() - self.shape_reach[s] < reach:
                     near = 1
         return near
@@ -500,7 +550,7 @@ class MovingWalls:
     @ti.func
     def _place_particles_where(self, live):
         boundary = self.context.boundary
-        for p in range(ti.select(live > 0, self.count, 0)):
+        for p in range(ti.select(live > 0, self._in_use(), 0)):
             k = self.group[p]
             x = self._world(k, self.rest[p])
             boundary.x[self.first + p] = x
@@ -517,7 +567,8 @@ class MovingWalls:
             for s in range(self.shape_count):
                 # a move ends inside a shape only within its bounding circle (and a step
                 # moves less than a spacing: none passes through a wall's thickness)
-                if (x - self.shape_world[s]).norm() < self.shape_reach[s] + self.context.spacing:
+                near = (x - self.shape_world[s]).norm() < self.shape_reach[s] + self.context.spacing
+                if near and self.active[self.shape_group[s]]:
                     x, v = self._stop_at_shape(s, fluid.x[i], x, v)
             for axis in ti.static(range(2)):
                 x[axis] = ti.math.clamp(x[axis], guard.margin,

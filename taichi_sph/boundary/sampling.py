@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..config.scene import Disc
+from ..config.scene import Body, Box, Disc
 from ..core.lattices import lattice
 
 
@@ -24,16 +24,29 @@ def wall_band(spacing, support_radius):
 
 
 DOMAIN_WALLS = ("floor", "left wall", "right wall", "ceiling")
+# The boxes a run keeps in reserve for Simulation.drop_box (the window's b key): SPARE_BOX
+# spacings wide and high, of SPARE_DENSITY (they float, a little under half submerged).
+SPARE_BOX = (12, 6)
+SPARE_DENSITY = 600.0  # kg/m^3
 
 
-def solid_names(scene):
+def spare_bodies(scene, spacing, count):
+    """`count` spare boxes, at rest about the domain's centre (drop_box moves one where it
+    is dropped; until then it takes no part)."""
+    centre = np.array(scene.domain) / 2.0
+    half = 0.5 * spacing * np.array(SPARE_BOX)
+    box = Box(tuple(centre - half), tuple(centre + half))
+    return (Body(box, SPARE_DENSITY),) * count
+
+
+def solid_names(scene, spares=0):
     """The solids' names, in the order of `sample_boundaries`'s indices: the domain's four
     walls (where it has them), the scene's solids, "solid 1", "solid 2"... as written, then its
-    bodies, "body 1", "body 2"..."""
+    bodies, "body 1", "body 2"..., then the spare boxes, numbered on."""
     return (
         *(DOMAIN_WALLS if scene.walls else ()),
         *(f"solid {k + 1}" for k in range(len(scene.solids))),
-        *(body_name(k) for k in range(len(scene.bodies))),
+        *(body_name(k) for k in range(len(scene.bodies) + spares)),
     )
 
 
@@ -58,6 +71,7 @@ class Group:
     inertia: float = 0.0
     motion: object = None  # the scene's Motion (None: a body)
     velocity: tuple = (0.0, 0.0)  # a body's at the start, m/s
+    spare: bool = False  # a spare box: no part in the run until dropped
 
 
 @dataclass(frozen=True)
@@ -74,10 +88,10 @@ def _box_shape(box):
     return (0, centre, tuple(0.5 * (b - a) for a, b in zip(box.min, box.max)))
 
 
-def sample_boundaries(scene, spacing, support_radius):
-    """The boundary particles of the scene's domain walls, solids and bodies (Boundaries). Of
-    the domain's band, the corners go with the side walls, which then take all of the water's
-    horizontal push."""
+def sample_boundaries(scene, spacing, support_radius, spares=0):
+    """The boundary particles of the scene's domain walls, solids and bodies, and of `spares`
+    spare boxes after them (Boundaries). Of the domain's band, the corners go with the side
+    walls, which then take all of the water's horizontal push."""
     parts, volumes, solid = [], [], []
 
     def add(x, steps, index):
@@ -116,7 +130,7 @@ def sample_boundaries(scene, spacing, support_radius):
         groups.append(Group(start, count, motion.pivot, clockwise, shapes, motion=motion))
     first_body = first_solid + len(scene.solids)
     band = wall_band(spacing, support_radius)
-    for k, body in enumerate(scene.bodies):
+    for k, body in enumerate(scene.bodies + spare_bodies(scene, spacing, spares)):
         start, s = sum(len(x) for x in parts), body.shape
         x, steps = lattice(s.min, s.max, spacing)
         # a band as deep as the support under its surface: the water never reaches past it
@@ -140,6 +154,7 @@ def sample_boundaries(scene, spacing, support_radius):
                 body.mass,
                 body.inertia,
                 velocity=body.velocity,
+                spare=k >= len(scene.bodies),
             )  # fmt: skip
         )
     if not parts:

@@ -19,3 +19,7 @@ class SimulationDiverged(SPHError):
         super().__init__(message)
         self.quantity = quantity
         self.time = time
+
+
+class NoRoom(SPHError, ValueError):
+    """Something to put into a run that does not fit where it was asked (Simulation.drop_box)."""

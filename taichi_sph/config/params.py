@@ -32,6 +32,15 @@ CORE = {
         "most fluid particles the run can hold (spills, drops); 0 = automatic",
         layout=True,
     ),
+    "spare_boxes": Param(
+        int,
+        0,
+        0,
+        8,
+        "",
+        "boxes kept in reserve that drop_box (the window's b key) drops into the run",
+        layout=True,
+    ),
     "packing": Param(
         str,
         "hexagonal",

@@ -138,12 +138,15 @@ class IndexedGrid(NeighbourGrid):
         self.order = ti.field(ti.i32, shape=max(1, self.capacity))
 
     @ti.func
-    def rebin(self, x: ti.template(), live):
-        """Bin the points where they are now (live = 0: leave the grid as it is)."""
-        n = ti.select(live > 0, self.capacity, 0)
+    def rebin(self, x: ti.template(), live, count):
+        """Bin the first `count` points where they are now (live = 0: leave the grid as it
+        is; count = 0: empty it)."""
+        n = ti.select(live > 0, count, 0)
         self.place(x, n, self.first)
         for p in range(n):
             self.order[self.destination[p]] = self.first + p
+        for c in range(ti.select(live > 0 and count == 0, self.nx * self.ny + 1, 0)):
+            self.cell_start[c] = 0
 
     @ti.func
     def _point(self, k):

@@ -130,6 +130,9 @@ class BoundaryParticles:
         # 1: a moving group has moved since the fluid's neighbour lists were built (set by
         # boundary/moving.py, cleared by whoever keeps a list of the walls near the water)
         self.moved = ti.field(ti.i32, shape=())
+        # the particles in use, the first in_use: the spare boxes not dropped yet come last
+        self.in_use = ti.field(ti.i32, shape=())
+        self.in_use[None] = self.count
         self.positions = np.asarray(positions, np.float32)
         self.masses = np.asarray(masses, np.float32)
         self.solids = np.asarray(solids, np.int32)

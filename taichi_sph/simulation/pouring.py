@@ -5,8 +5,11 @@ A row poured into water already there pours only its free points: water placed i
 or a wall is compressed at once (that is how a stream poured into a splash blew up).
 """
 
+import math
+
 import numpy as np
 
+from ..config.errors import NoRoom
 from ..core.emitter import Nozzle
 
 # The window's stream where a scene has no emitter: this fraction of the solver's speed scale.
@@ -80,6 +83,21 @@ def free_points(points, fluid_x, scene, spacing, clearance=0.99, shapes=None):
             close[k] = (d2 < (clearance * s) ** 2).any()
         keep[np.flatnonzero(keep)[close]] = False
     return points[keep]
+
+
+def check_box_room(free, centre, half, spacing, left):
+    """Raise NoRoom (a line that says why) unless a spare box of half extents `half` may
+    drop at `centre`: one is left (`left` of them), and every point of a lattice a spacing apart
+    over it is free (`free`: Simulation.free_points), so it starts off the walls, the other
+    bodies and the water."""
+    x, y = centre
+    if half is None or left <= 0:
+        raise NoRoom("no box left to drop (the run's spare_boxes are all in; r resets)")
+    axes = [np.linspace(c - h, c + h, max(2, math.ceil(2 * h / spacing) + 1))
+            for c, h in zip(centre, half)]  # fmt: skip
+    points = np.stack(np.meshgrid(*axes), -1).reshape(-1, 2)
+    if len(free(points)) < len(points):
+        raise NoRoom(f"no room for a box at ({x:.2f}, {y:.2f}): it would overlap water or a solid")
 
 
 def shape_distance(points, row):

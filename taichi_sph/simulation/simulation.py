@@ -27,7 +27,7 @@ from ..config.scene import Scene
 from ..core import timestep
 from .assembly import Methods, build_context
 from .layout import Layout
-from .pouring import JET_SPEED, Pouring, free_points
+from .pouring import JET_SPEED, Pouring, check_box_room, free_points
 
 # Steps per launch at most, so that Ctrl-C and the window get their turn.
 BATCH_STEPS = 2000
@@ -76,7 +76,7 @@ class Simulation:
         self.layout = Layout.of(scene, self.params)
         self._context = build_context(scene, self.params, self.layout)
         self._methods = Methods(self._context)
-        self._loads = WallLoads(self._context, solid_names(scene))
+        self._loads = WallLoads(self._context, solid_names(scene, self.params["spare_boxes"]))
         self.reset()
 
     @classmethod
@@ -353,6 +353,8 @@ class Simulation:
         out = self._loads.forces(self._context.fluid.count, self.dt, self._solver, forces)
         if self._context.has_moving:  # a body's: what it took in its last step, before it moved
             out.update(self._context.moving.loads())
+            dropped = self.params["spare_boxes"] - self._context.moving.spares_left()
+            out = {name: out[name] for name in solid_names(self.scene, dropped)}
         return out
 
     def bodies(self):
@@ -368,6 +370,23 @@ class Simulation:
         if not self._context.has_moving:
             return np.zeros((0, 7))
         return self._context.moving.shapes()
+
+    def drop_box(self, centre):
+        """Drop one of the run's spare boxes (`spare_boxes`, sampling.py's SPARE_BOX spacings
+        of SPARE_DENSITY) with its centre at `centre` (m), level and at rest; from then on it is
+        the next body of `bodies()`. NoRoom (config/errors.py), a line that says why, where none
+        is left or it would overlap water, a solid or a body."""
+        moving = self._context.moving if self._context.has_moving else None
+        half = None if moving is None else moving.spare_half()
+        left = 0 if moving is None else moving.spares_left()
+        check_box_room(self.free_points, centre, half, self.spacing, left)
+        moving.drop_box(centre)
+
+    def spare_boxes(self):
+        """(how many spare boxes drop_box can still drop, a box's half extents in m or None)."""
+        if not self._context.has_moving:
+            return 0, None
+        return self._context.moving.spares_left(), self._context.moving.spare_half()
 
     def tilt(self, direction):
         """The tilt keys: the scene's [[motion]] groups turn at their key_rate, anticlockwise

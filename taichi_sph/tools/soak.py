@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import registry
+from ..app import WINDOW_SPARE_BOXES
 from ..app.controls import Controller
 from ..io.render import Renderer
 from ..simulation import Simulation
@@ -38,6 +39,7 @@ class SoakReport:
     switches: int
     tunes: int
     tilts: int
+    boxes: int
     leaked: int
     diverged: str | None
     wall: float
@@ -54,7 +56,8 @@ class SoakReport:
             f"soak {self.solver}: {self.seconds:.1f} s simulated in {self.wall:.1f} s wall, "
             f"{self.steps} steps, "
             f"{self.particles} particles, {self.drops} drops, {self.switches} model switches, "
-            f"{self.tunes} parameter changes, {self.tilts} tilts: {verdict}"
+            f"{self.tunes} parameter changes, {self.tilts} tilts, {self.boxes} boxes dropped: "
+            f"{verdict}"
         )
 
 
@@ -79,12 +82,12 @@ def run(solver=None, seconds=60.0, seed=1, scene="bucket", particles=None, quiet
         overrides["particles"] = particles
     sim = Simulation.from_scene(scene, **overrides)
     sim = Simulation.from_scene(
-        scene, capacity=3 * sim.particle_count + 64, **overrides
-    )  # the window's room
+        scene, capacity=3 * sim.particle_count + 64, spare_boxes=WINDOW_SPARE_BOXES, **overrides
+    )  # the window's room and boxes
     renderer = Renderer(sim, (160, 120))
     controller = Controller(sim, renderer)
     rng = np.random.default_rng(seed)
-    counts = {"drops": 0, "switches": 0, "tunes": 0, "tilts": 0}
+    counts = {"drops": 0, "switches": 0, "tunes": 0, "tilts": 0, "boxes": 0}
     failure, worst_leak, started = None, 0, time.perf_counter()
     with (
         redirect_stdout(io.StringIO()) if quiet else nullcontext()
@@ -108,6 +111,7 @@ def run(solver=None, seconds=60.0, seed=1, scene="bucket", particles=None, quiet
         counts["switches"],
         counts["tunes"],
         counts["tilts"],
+        counts["boxes"],
         worst_leak,
         failure,
         time.perf_counter() - started,
@@ -133,6 +137,10 @@ def _act(controller, rng, before, now, counts):
     if due(3.0, 2.5):
         controller.press("down")
         counts["tunes"] += 1
+    if due(5.0, 3.0):  # a box where it fits (the window keeps three)
+        bodies = len(controller.sim.bodies())
+        controller.press("b", cursor=tuple(rng.uniform(0.05, 0.95, size=2)))
+        counts["boxes"] += len(controller.sim.bodies()) - bodies
     if controller.sim.scene.motions:  # tip right for a second, then back, every 4 s
         phase = now % 4.0
         held = {"]"} if phase < 1.0 else ({"["} if 1.5 <= phase < 2.5 else set())

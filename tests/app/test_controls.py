@@ -19,7 +19,7 @@ def world(ti_cpu):
 
     # WCSPH: its small steps keep the tests' few steps inside a frame and its limits named
     sim = Simulation.from_scene(
-        "dam_break", particles=300, capacity=CAPACITY, pressure_solver="wcsph"
+        "dam_break", particles=300, capacity=CAPACITY, pressure_solver="wcsph", spare_boxes=1
     )
     return sim, Renderer(sim, (100, 60)), dict(sim.params)
 
@@ -102,6 +102,27 @@ def test_d_and_a_click_drop_a_disc_at_the_mouse(controller, capsys):
     controller.press("d", cursor=EMPTY_SPOTS[1])  # the same place again: no room left there
     assert sim.particle_count == start + 2 * dropped
     assert lines(capsys)[-1] == "drop: no room at (0.65, 0.30)"
+
+
+def test_b_drops_a_box_where_it_fits_and_r_takes_it_out(controller, capsys):
+    sim = controller.sim
+    assert sim.bodies() == [] and sim.spare_boxes()[0] == 1
+    controller.press("b", cursor=(0.15, 0.5))  # over the water column: refused
+    assert sim.bodies() == []
+    assert lines(capsys) == [
+        "box: no room for a box at (0.15, 0.30): it would overlap water or a solid"
+    ]
+    controller.press("b", cursor=EMPTY_SPOTS[1])
+    assert lines(capsys) == ["box: dropped at (0.65, 0.30), 0 left (r resets)"]
+    (body,) = sim.bodies()
+    assert abs(body["x"] - (0.65, 0.30)).max() < 1e-6 and body["angle"] == 0.0
+    assert "body 1" in sim.wall_forces()
+    controller.advance(20)
+    assert sim.bodies()[0]["v"][1] < -0.01  # it falls
+    controller.press("b", cursor=EMPTY_SPOTS[2])
+    assert lines(capsys)[-1].startswith("box: no box left to drop")
+    controller.press("r")
+    assert sim.bodies() == [] and sim.spare_boxes()[0] == 1 and "body 1" not in sim.wall_forces()
 
 
 def test_drops_stop_at_the_capacity_and_say_so(controller, capsys):

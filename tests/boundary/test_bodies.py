@@ -287,3 +287,53 @@ def test_a_motion_that_would_carry_a_solid_out_of_the_domain_is_refused():
     scene["motion"][0]["solids"] = [2]
     with pytest.raises(ConfigError, match="solids by number, 1 to 1"):
         Scene.from_dict(scene)
+
+
+def test_a_dropped_box_floats_at_its_draft_and_a_drop_into_water_is_refused():
+    """A spare box (Simulation.drop_box, the window's b) dropped onto still water floats level
+    at the draft its density gives, within 0.6 spacings: it floats about half a spacing high,
+    as the water keeps half a spacing off its faces (-8 % of its 6-spacing height measured at
+    two time steps in both solvers: docs/bodies.md#dropping-a-box)."""
+    from taichi_sph.boundary.sampling import SPARE_DENSITY
+    from taichi_sph.config.errors import NoRoom
+
+    width, depth = 0.6, 0.15
+    sim = Simulation(
+        Scene.from_dict(
+            {
+                "name": "drop a box",
+                "domain": {"size": [width, 0.4], "walls": True},
+                "fluid": [{"min": [0.0, 0.0], "max": [width, depth]}],
+                "params": {
+                    "particles": int(width * depth / 1e-4),
+                    "surface_tension": "none",
+                    "spare_boxes": 1,
+                },
+            }  # fmt: skip
+        )
+    )
+    sim.advance(0.2)
+    left, half = sim.spare_boxes()
+    assert left == 1 and sim.bodies() == [] and "body 1" not in sim.wall_forces()
+    with pytest.raises(NoRoom, match="no room for a box at"):
+        sim.drop_box((0.3, depth - half[1]))  # into the water
+    sim.drop_box((0.3, depth + half[1] + 1.5 * sim.spacing))
+    with pytest.raises(NoRoom, match="no box left"):
+        sim.drop_box((0.3, 0.35))
+    sim.advance(1.0)
+    drafts, angles = [], []
+    for _ in range(5):
+        sim.advance(0.1)
+        x, (body,) = sim.state()["x"], sim.bodies()
+        far = x[np.abs(x[:, 0] - 0.3) > 0.15]
+        columns = np.arange(0.02, 0.13, sim.spacing)
+        tops = [far[(far[:, 0] >= c) & (far[:, 0] < c + sim.spacing), 1].max() for c in columns]
+        surface = np.median(tops) + 0.5 * sim.spacing
+        drafts.append(surface - (body["x"][1] - half[1]))
+        angles.append(abs(math.degrees(body["angle"])))
+        inside = (np.abs(x - body["x"]) < np.array(half) - 0.5 * sim.spacing).all(axis=1)
+        assert not inside.any()
+    expected = SPARE_DENSITY / 1000.0 * 2.0 * half[1]
+    assert abs(np.mean(drafts) - expected) < 0.6 * sim.spacing, (np.mean(drafts), expected)
+    assert max(angles) < 3.0
+    assert "body 1" in sim.wall_forces()
