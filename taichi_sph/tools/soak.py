@@ -137,9 +137,9 @@ def _act(controller, rng, before, now, counts):
     if due(3.0, 2.5):
         controller.press("down")
         counts["tunes"] += 1
-    if due(5.0, 3.0):  # a box where it fits (the window keeps three)
+    if due(5.0, 1.0):  # a box where it fits (the window keeps three), from above left
         bodies = len(controller.sim.bodies())
-        controller.press("b", cursor=tuple(rng.uniform(0.05, 0.95, size=2)))
+        controller.press("b", cursor=(rng.uniform(0.1, 0.3), rng.uniform(0.75, 0.9)))  # off the jet
         counts["boxes"] += len(controller.sim.bodies()) - bodies
     if controller.sim.scene.motions:  # tip right for a second, then back, every 4 s
         phase = now % 4.0

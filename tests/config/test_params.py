@@ -32,7 +32,7 @@ def test_layout_parameters_are_marked_and_refused_live(ti_cpu):
     from taichi_sph import Simulation
 
     assert set(PARAMETERS.layout_names()) == {
-        "particles", "capacity", "packing", "support_factor", "rest_density",
+        "particles", "capacity", "spare_boxes", "packing", "support_factor", "rest_density",
         "cohesion_range",  # Becker's: it sizes the cohesion's own lists
     }  # fmt: skip
     sim = Simulation.from_scene("drop", particles=100)

@@ -10,12 +10,13 @@ from taichi_sph.tools import soak
 
 @pytest.mark.parametrize("solver", solvers())
 def test_a_scripted_user_cannot_blow_it_up(ti_cpu, solver):
-    seconds = 1.5  # a model switch, three drops and a tune; the command runs 60 s
+    seconds = 1.5  # a model switch, three drops, a box and a tune; the command runs 60 s
     report = soak.run(solver, seconds=seconds, seed=3, particles=700)
     assert report.ok, report.line()
     assert report.seconds == pytest.approx(seconds, abs=0.04)
     assert report.drops >= int(2 * seconds) - 1 and report.switches >= int(seconds)
     assert report.particles > 900  # the stream and the drops added water
+    assert report.boxes == 1  # dropped from above at 1 s
     assert report.leaked == 0 and report.diverged is None
 
 
