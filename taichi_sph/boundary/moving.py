@@ -189,6 +189,7 @@ class MovingWalls:
         for k, g in enumerate(self.groups):
             self.velocity[k] = g.velocity
             self.active[k] = int(not g.spare)
+        self.dropped = set()  # the spare boxes dropped since the reset (Python's copy of active)
         spares = [self.groups[k].first for k in self.spare_groups]
         self.context.boundary.in_use[None] = min(spares, default=self.context.boundary.count)
         self.time0[None] = 0.0
@@ -221,9 +222,12 @@ class MovingWalls:
         """The moving particles in use (the spare boxes not dropped yet are the rest)."""
         return self.context.boundary.in_use[None] - self.first
 
+    def _is_active(self, k):
+        return not self.groups[k].spare or k in self.dropped
+
     def spares_left(self):
         """How many spare boxes drop_box can still drop."""
-        return sum(1 for k in self.spare_groups if not self.active[k])
+        return len(self.spare_groups) - len(self.dropped)
 
     def spare_half(self):
         """A spare box's half width and half height, m (None: the run keeps none)."""
@@ -232,9 +236,10 @@ class MovingWalls:
     def drop_box(self, centre):
         """The next spare box into the run, centred at `centre` (m), level and at rest: a body
         from now on. The caller has checked that it fits (Simulation.drop_box)."""
-        k = next(k for k in self.spare_groups if not self.active[k])
+        k = next(k for k in self.spare_groups if k not in self.dropped)
         g = self.groups[k]
         self.active[k] = 1
+        self.dropped.add(k)
         self.context.boundary.in_use[None] = g.first + g.count
         self.angle[k], self.omega[k] = 0.0, 0.0
         self.offset[k] = (centre[0] - g.pivot[0], centre[1] - g.pivot[1])
@@ -264,26 +269,27 @@ class MovingWalls:
                 "omega": float(omega[k]),
             }
             for k in self.body_groups
-            if self.active[k]
+            if self._is_active(k)
         ]
 
     def loads(self):
         """{"body k": (Fx, Fy)}: the water's force on each body in its last step, N/m."""
-        force, active = self.force.to_numpy(), self.active.to_numpy()
+        force = self.force.to_numpy()
         return {
             body_name(j): tuple(map(float, force[k]))
             for j, k in enumerate(self.body_groups)
-            if active[k]
+            if self._is_active(k)
         }
 
     def shapes(self):
         """The moving shapes where they are now, as (kind, centre x, centre y, angle, half
         width, half height, is a body) rows: for drawing and for placing new water."""
+        if not any(self._is_active(k) for k in range(len(self.groups))):
+            return np.zeros((0, 7))  # (free_points asks for every row the emitter pours)
         angle, offset = self.angle.to_numpy(), self.offset.to_numpy()
-        active = self.active.to_numpy()
         rows = []
         for k, g in enumerate(self.groups):
-            if not active[k]:
+            if not self._is_active(k):
                 continue
             pivot = np.array(g.pivot if angle[k] >= 0 else g.pivot_clockwise)
             c, s = math.cos(angle[k]), math.sin(angle[k])

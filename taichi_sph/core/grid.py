@@ -158,13 +158,18 @@ class WallGrids:
     """The static walls' grid and, where a scene has them, the moving walls' (an IndexedGrid),
     queried as one."""
 
-    def __init__(self, static, moving=None):
+    def __init__(self, static, moving=None, in_use=None):
         self.static, self.moving = static, moving
         self.has_moving = moving is not None
+        # a 0-D field, the boundary particles in use (core/particles.py): the moving grid is
+        # scanned only where some of its own are (a run's spare boxes, not dropped yet, are
+        # not: the empty scan cost the spill 30 % a step under DFSPH)
+        self.in_use = in_use
 
     @ti.func
     def for_each_neighbour(self, i, xi, task: ti.template(), ret: ti.template()):
         """task(i, b, ret) for every wall particle b in the 3 x 3 cells around xi, of both."""
         self.static.for_each_neighbour(i, xi, task, ret)
         if ti.static(self.has_moving):
-            self.moving.for_each_neighbour(i, xi, task, ret)
+            if self.in_use[None] > self.moving.first:
+                self.moving.for_each_neighbour(i, xi, task, ret)

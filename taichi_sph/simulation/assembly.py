@@ -60,7 +60,7 @@ def build_context(scene, params, layout):
         kernels=SmoothingKernels(support),
         neighbours=neighbours,
         fluid_grid=fluid_grid,
-        boundary_grid=WallGrids(static_grid, moving_grid),
+        boundary_grid=WallGrids(static_grid, moving_grid, boundary.in_use),
         guard=guard,
         domain=tuple(scene.domain),
         packing=params["packing"],

@@ -116,6 +116,7 @@ class Simulation:
         self._context.guard.hits[None] = 0
         if self._context.has_moving:
             self._context.moving.reset()
+        self._shapes = None  # shapes(), kept until the solids move
         self.binding_limit, self.dt = None, 0.0
         self.max_density_ratio, self.density_error = 1.0, 0.0
         self.max_speed = float(np.max(np.linalg.norm(start.start_v, axis=1), initial=0.0))
@@ -267,6 +268,7 @@ class Simulation:
         if self._context.has_moving:
             self._context.moving.time0[None] = self.time
         self.stepper.run(fluid.count, boundary.count, max_steps, min(seconds, 1e30), forces)
+        self._shapes = None
         clock = self.stepper.clock.read()
         taken = int(clock["steps"])
         if taken:
@@ -369,7 +371,9 @@ class Simulation:
         twice); 1 for a body, 0 for a moving solid), for drawing and placing water."""
         if not self._context.has_moving:
             return np.zeros((0, 7))
-        return self._context.moving.shapes()
+        if self._shapes is None:  # read from the device once a batch: the emitter asks a row
+            self._shapes = self._context.moving.shapes()
+        return self._shapes.copy()
 
     def drop_box(self, centre):
         """Drop one of the run's spare boxes (`spare_boxes`, sampling.py's SPARE_BOX spacings
@@ -381,6 +385,7 @@ class Simulation:
         left = 0 if moving is None else moving.spares_left()
         check_box_room(self.free_points, centre, half, self.spacing, left)
         moving.drop_box(centre)
+        self._shapes = None
 
     def spare_boxes(self):
         """(how many spare boxes drop_box can still drop, a box's half extents in m or None)."""
