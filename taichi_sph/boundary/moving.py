@@ -123,6 +123,7 @@ class MovingWalls:
         self.body_reach = ti.field(ti.f32, shape=gc)  # a group's particles' farthest from P
         self.touching = ti.field(ti.i32, shape=gc)  # 1: near enough an obstacle for contacts
         self.active = ti.field(ti.i32, shape=gc)  # 0: a spare box not dropped yet
+        self.dropped = set()  # the spare boxes dropped since the reset (Python's copy of active)
         self.body_ranges = tuple((g.first, g.first + g.count, k) for k, g in enumerate(self.groups)
                                  if g.motion is None)  # fmt: skip
         self.static_boxes = static_boxes  # the guard's fields (box_min, box_max, count, has_solids)
@@ -189,7 +190,7 @@ class MovingWalls:
         for k, g in enumerate(self.groups):
             self.velocity[k] = g.velocity
             self.active[k] = int(not g.spare)
-        self.dropped = set()  # the spare boxes dropped since the reset (Python's copy of active)
+        self.dropped = set()
         spares = [self.groups[k].first for k in self.spare_groups]
         self.context.boundary.in_use[None] = min(spares, default=self.context.boundary.count)
         self.time0[None] = 0.0
