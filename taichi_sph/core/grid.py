@@ -163,7 +163,7 @@ class WallGrids:
         self.has_moving = moving is not None
         # a 0-D field, the boundary particles in use (core/particles.py): the moving grid is
         # scanned only where some of its own are (a run's spare boxes, not dropped yet, are
-        # not: the empty scan cost the spill 30 % a step under DFSPH)
+        # not in use)
         self.in_use = in_use
 
     @ti.func
