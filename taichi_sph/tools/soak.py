@@ -6,7 +6,8 @@ surface-tension model switch every simulated second, a drop every half second at
 random place over the water's box, every three seconds a parameter raised, then lowered
 again, the next one each time, and in a scene with a [[motion]] (the bucket) every four
 seconds the bucket tipped right for a second and, half a second later, back for a second
-with the held ] and [.
+with the held ] and [, and every five seconds from the first a box dropped with b from above
+the water (one of the window's three spare boxes, where it fits).
 After every frame no particle may be outside the domain or inside a wall, a moving one
 included; a SimulationDiverged (the window would pause on it) fails the run.
 """
