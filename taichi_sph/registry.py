@@ -12,6 +12,7 @@ and one line below. docs/architecture.md walks through both.
 
 from .config.method_registry import MethodRegistry
 from .config.params import CORE, ParameterTable
+from .forces.surface_tension.akinci2013 import SurfaceTension_Akinci2013
 from .forces.surface_tension.becker2007 import SurfaceTension_Becker2007
 from .forces.surface_tension.brackbill1992 import SurfaceTension_Brackbill1992
 from .forces.viscosity import Viscosity_Mueller2003
@@ -28,6 +29,7 @@ SURFACE_TENSION.add("becker", SurfaceTension_Becker2007, "Becker & Teschner 2007
 SURFACE_TENSION.add("becker_paper", SurfaceTension_Becker2007, "eq. 12 with eqs. 13-15's kernel as printed", live=False, kernel="paper")  # noqa: E501
 SURFACE_TENSION.add("brackbill", SurfaceTension_Brackbill1992, "Brackbill 1992 CSF, curvature minus the divergence of the unit normal")  # noqa: E501
 SURFACE_TENSION.add("brackbill_paper", SurfaceTension_Brackbill1992, "eq. 11 as printed, curvature -lap(c)", live=False, curvature="paper")  # noqa: E501
+SURFACE_TENSION.add("akinci", SurfaceTension_Akinci2013, "Akinci, Akinci & Teschner 2013 cohesion and curvature, 2D-normalised")  # noqa: E501
 SURFACE_TENSION.add("none", None, "no surface tension: none of its passes is compiled")
 # fmt: on
 

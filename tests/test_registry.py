@@ -30,7 +30,8 @@ def test_every_method_declares_its_parameters_into_the_one_table():
 
 
 def test_the_window_cycles_the_live_models_and_its_help_says_so():
-    assert MODELS == registry.SURFACE_TENSION.live_names() == ("becker", "brackbill", "none")
+    live = ("becker", "brackbill", "akinci", "none")
+    assert MODELS == registry.SURFACE_TENSION.live_names() == live
     (text,) = [text for keys, text in help_rows() if keys == ["m"]]
     assert text == "surface tension: " + " / ".join(MODELS)
 

@@ -15,6 +15,8 @@ import math
 
 import taichi as ti
 
+from . import reference
+
 
 @ti.data_oriented
 class SmoothingKernels:
@@ -32,6 +34,8 @@ class SmoothingKernels:
         )  # eq. 10: the 2D constant, not the 3D 45/(pi h^6)
         self.cohesion_coef = 63.0 / (478.0 * math.pi * h * h)  # eqs. 13-15
         self.cubic_coef = 40.0 / (7.0 * math.pi * h * h)  # the 2D cubic spline, h its support
+        # Akinci et al. 2013's cohesion spline, 2D-normalised (reference.akinci_cohesion)
+        self.akinci_coef = reference.AKINCI_COHESION_2D / (math.pi * h**8)
 
     @ti.func
     def quartic(self, r2):
@@ -91,6 +95,19 @@ class SmoothingKernels:
             q <= 0.5, 6.0 * q * (3.0 * q - 2.0), -6.0 * (1.0 - q) ** 2
         )  # d/dq of the bracket
         return self.cubic_coef * dq / (self.support * ti.max(r, 1e-6 * self.support))
+
+    @ti.func
+    def akinci_cohesion(self, r):
+        """Akinci et al. 2013's cohesion spline (reference.akinci_cohesion): repulsive below
+        0.273 h, most attractive at h / 2, 0 from h."""
+        h = self.support
+        cubic = (h - r) ** 3 * r**3
+        w = 0.0
+        if r <= 0.5 * h:
+            w = self.akinci_coef * (2.0 * cubic - h**6 / 64.0)
+        elif r < h:
+            w = self.akinci_coef * cubic
+        return w
 
     @ti.func
     def paper_cohesion(self, r):

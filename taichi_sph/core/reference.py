@@ -103,6 +103,23 @@ def paper_cohesion(r, h):
     return np.where(r < h, 63.0 / (478.0 * math.pi * h * h) * (66.0 - quintic), 0.0)
 
 
+AKINCI_COHESION_2D = 25280.0 / 627.0  # over pi h^8: 32 / (pi h^9) x 790 h / 627 (2D-normalised)
+
+
+def akinci_cohesion(r, h):
+    """Akinci et al. 2013's cohesion spline, normalised in 2D: C(r) = 25280 / (627 pi h^8) x
+    (h - r)^3 r^3 for h/2 < r <= h, and 2 (h - r)^3 r^3 - h^6 / 64 for 0 < r <= h/2 (the 3D
+    constant 32 / (pi h^9) scaled so that its integral over the plane equals the 3D one over
+    space, 79/336 at h = 1: TrixiParticles PR #1259; the repulsive core kept, unlike
+    SPlisHSPlasH's, whose h^6 / 64 is not multiplied by the constant). Repulsive below
+    0.273 h, most attractive at h / 2."""
+    r = np.asarray(r, dtype=np.float64)
+    c = AKINCI_COHESION_2D / (math.pi * h**8)
+    cubic = (h - r) ** 3 * r**3
+    inner = 2.0 * cubic - h**6 / 64.0
+    return np.where(r <= 0.5 * h, c * inner, np.where(r < h, c * cubic, 0.0))
+
+
 def lattice_sum(kernel, spacing, h, packing="square", steps=None):
     """Sum of kernel(|x|) over a lattice of the given spacing, centred on a node."""
     return float(

@@ -39,6 +39,23 @@ def test_paper_cohesion_kernel_is_discontinuous_at_its_support():
     assert ref.paper_cohesion(H, H) == 0.0
 
 
+def test_akinci_cohesion_is_2d_normalised_with_its_repulsive_core():
+    """The 2D constant makes the plane integral the 3D spline's over space, 79/336 at h = 1
+    (TrixiParticles PR #1259); the core is repulsive below 0.273 h, continuous at h / 2
+    (where it peaks) and 0 from h; the 2D Kirkwood-Buff moment is 395 / (25536 pi) x 3 h^2
+    (../shared/notes/surface-tension.md, section 2)."""
+    assert radial_integral(ref.akinci_cohesion, 1.0) == pytest.approx(79.0 / 336.0, rel=1e-5)
+    r = np.array([0.1, 0.27, 0.28, 0.5 - 1e-9, 0.5 + 1e-9, 1.0]) * H
+    c = ref.akinci_cohesion(r, H)
+    assert c[0] < 0.0 and c[1] < 0.0 < c[2]
+    assert c[3] == pytest.approx(c[4], rel=1e-6)
+    samples = np.linspace(0.0, H, 10001)
+    assert samples[np.argmax(ref.akinci_cohesion(samples, H))] == pytest.approx(0.5 * H, rel=1e-3)
+    assert c[5] == 0.0
+    moment = ref.radial_moment(ref.akinci_cohesion, H, 3)
+    assert moment / 3.0 == pytest.approx(395.0 / (25536.0 * math.pi) * H * H, rel=1e-4)
+
+
 @pytest.mark.parametrize("ratio, expected", [(2.0, 1.0146), (2.5, 0.9947), (3.0, 1.0021)])
 def test_lattice_sums(ratio, expected):
     # sum of W V over a lattice is the notes' figure (physics.md), within 2 % of 1 for eq. 6;
@@ -80,7 +97,7 @@ def test_taichi_kernels_agree_with_numpy(ti_cpu):
     kernels = SmoothingKernels(H)
     rng = np.random.default_rng(0)
     dx = rng.uniform(-1.1 * H, 1.1 * H, size=(500, 2)).astype(np.float32)
-    out = np.zeros((500, 11), np.float32)
+    out = np.zeros((500, 12), np.float32)
 
     @ti.kernel
     def evaluate(dx: ti.types.ndarray(), out: ti.types.ndarray()):
@@ -103,8 +120,9 @@ def test_taichi_kernels_agree_with_numpy(ti_cpu):
                 kernels.cubic(r),
                 c[0],
                 c[1],
+                kernels.akinci_cohesion(r),
             ]
-            for k in ti.static(range(11)):
+            for k in ti.static(range(12)):
                 out[i, k] = values[k]
 
     evaluate(dx, out)
@@ -121,6 +139,7 @@ def test_taichi_kernels_agree_with_numpy(ti_cpu):
             *ref.spiky_gradient(d64, H).T,
             ref.cubic(r, H),
             *ref.cubic_gradient(d64, H).T,
+            ref.akinci_cohesion(r, H),
         ],
         axis=1,
     )

@@ -123,3 +123,20 @@ def test_brackbill_damping_floor_is_only_where_the_surface_lacks_it(ti_cpu):
     )
     sim.set_param("surface_ohnesorge", 0.0)
     assert sim.coefficients()["SurfaceTension_Brackbill1992.surface_viscosity"] == 0.0
+
+
+def test_akinci_square_drop_rounds_and_keeps_its_momentum(ti_cpu):
+    """Akinci 2013 at its default reach (4 spacings): the square drop ends round (measured with
+    DFSPH at 625 particles: 0.973 at 0.2 s, 0.969 at 1 s; at the SPH support, 2 spacings, as
+    SPlisHSPlasH, it froze at 0.87, and at 3 at 0.95). Its terms are antisymmetric pairs, so
+    the net force is 0 (momentum per particle under 1e-7 m/s). The curvature term is not
+    central, so the spin is not kept to rounding: it stays small."""
+    sim = Simulation.from_scene("drop", surface_tension="akinci", pressure_solver="dfsph")
+    start = roundness(sim.state()["x"])
+    sim.advance(0.6)
+    s = sim.state()
+    assert start == pytest.approx(0.729, abs=0.01)
+    assert roundness(s["x"]) >= 0.95
+    assert np.abs(s["v"].mean(axis=0)).max() < 1e-7
+    out, drift, omega = _spread(sim)
+    assert out == 0.0 and abs(omega) < 0.05

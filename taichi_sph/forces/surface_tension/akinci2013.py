@@ -1,0 +1,137 @@
+"""Akinci, Akinci & Teschner 2013, "Versatile surface tension and adhesion for SPH fluids"
+(ACM TOG 32(6)), as SPlisHSPlasH's SurfaceTension_Akinci2013 writes it: a pairwise cohesion
+and a "curvature" (surface-area minimising) term, both scaled by K_ij = 2 rho0 / (rho_i +
+rho_j), which boosts them where the surface is particle-deficient:
+
+    a_i = -gamma sum_j K_ij (m_j C(|x_ij|) x_ij / |x_ij| + (n_i - n_j)),
+    n_i = h sum_j (m_j / rho_j) grad W_ij,
+
+n_i the colour field's gradient (colour_field.py) times the SPH support h: about 0 in the
+bulk, the inward normal at the surface. Both terms are antisymmetric in i and j (symmetric
+K_ij, equal masses), so the net force is 0; the cohesion is central, the curvature term is
+not, so a drop's spin is not kept exactly (the paper's form; see the note below).
+
+Departures from SPlisHSPlasH, each for a reason the notes give
+(../shared/notes/surface-tension.md, section 2):
+- The cohesion spline C normalised in 2D (25280 / (627 pi h^8), TrixiParticles PR #1259),
+  not the 3D 32 / (pi h^9) that SPlisHSPlasH uses in 2D, and with its repulsive core: there
+  the h^6 / 64 is not multiplied by the constant, so the spline is attractive everywhere and
+  jumps at h / 2 (core/reference.py: `akinci_cohesion`).
+- gamma from the physical sigma, not set by hand: the cohesion's 2D Kirkwood-Buff sum, the
+  one Becker's model uses (`cohesion_line_tension_factor` with the pair weight C(r) / r),
+  sigma = n m (gamma m) / (3 dx^2) int r^3 C dr, divided by DELIVERED_PER_SIGMA = 4, measured
+  (below). The curvature term takes the same gamma, as in the paper and SPlisHSPlasH (its
+  units are not the cohesion's, so its share depends on the resolution).
+- The reach is `akinci_range` spacings (the cohesion and the curvature term; the normals keep
+  the SPH support), 4 by default. SPlisHSPlasH's is the SPH support, 2 spacings: there the
+  square drop froze as an elastic solid (roundness 0.87 at 1 s, DFSPH, 625 particles), as
+  Becker's does at that reach; at 3, 0.953, and at 2,500 particles it rang at 0.087 s (an
+  elastic mode, not the capillary one); at 4, 0.969.
+
+Measured (mode-2 period of the elliptic drop against Rayleigh's, `validate`'s check, with the
+Kirkwood-Buff gamma alone): the drop oscillates as if sigma were 3.6 (625 particles) and 4.5
+(2,500) times the asked one at a reach of 4, 3.6 and 4.3 at 5 (DFSPH); 5.0 with WCSPH at 625.
+Taken apart at 625 with WCSPH: the cohesion alone with K_ij = 1 delivers 2.6 times; K_ij
+brings it to 2.8, the curvature term (K_ij = 1) to 3.8, both to 5.0. So most of the excess is
+the pairwise cohesion's itself, like Becker's factor of 3 (the Kirkwood-Buff sum over the
+start lattice's pairs across a cut is within 4 % of the integral: the lattice is not the
+cause). Why a pairwise SPH cohesion
+delivers about three times its Kirkwood-Buff sigma is open; 4 is that measured factor.
+
+Adhesion to the walls (the paper's third term) is not built: issue 20's contact angles.
+"""
+
+import math
+
+import taichi as ti
+
+from ...config.param import Param
+from ...core import reference
+from ...core.kernels import SmoothingKernels
+from .base import SurfaceTension
+from .becker2007 import cohesion_line_tension_factor, virial_pressure
+from .colour_field import ColourField
+
+# What the cohesion delivers per sigma of its Kirkwood-Buff calibration, measured by the mode-2
+# period of an elliptic drop with DFSPH (`python main.py validate`; the module's docstring)
+DELIVERED_PER_SIGMA = 4.0
+
+
+def akinci_pair_weight(r, h):
+    """C(r) / r, the weight of x_ij in the cohesion sum (0 at r = 0)."""
+    safe = r + (r == 0.0)
+    return reference.akinci_cohesion(r, h) / safe * (r > 0.0)
+
+
+@ti.data_oriented
+class SurfaceTension_Akinci2013(SurfaceTension):
+    PARAMS = {
+        "akinci_range": Param(
+            float,
+            4.0,
+            1.5,
+            6.0,
+            "",
+            "Akinci: reach of the cohesion and curvature terms, in particle spacings "
+            "(SPlisHSPlasH: the SPH support, 2; measured, docs/surface-tension.md)",
+            layout=True,
+        )
+    }
+    particle_term = has_passes = True
+
+    def __init__(self, context):
+        super().__init__(context, "gamma", "cohesion")
+        self.kernels = SmoothingKernels(context.layout["akinci_range"] * context.spacing)
+        # the grid's cells around a particle that hold every neighbour within the reach (the
+        # grid is rebinned every step under DFSPH, and its cells hold a skin under WCSPH)
+        reach = self.kernels.support + context.neighbours.skin
+        self.cells = max(1, math.ceil(reach / context.fluid_grid.cell_size - 1e-9))
+        self.colour = ColourField(context.fluid, context.neighbours, context.kernels)
+        self.accel = ti.Vector.field(2, ti.f32, shape=max(1, context.fluid.capacity))
+
+    def calibrate(self, params):
+        super().calibrate(params)
+        ctx = self.context
+        factor = cohesion_line_tension_factor(akinci_pair_weight, ctx.spacing, self.kernels.support)
+        # a_i = -k sum_j (C / r) x_ij with k = gamma m (n m = m / dx^2, the sums' kernel mass)
+        k = params["sigma"] / (ctx.kernel_mass / ctx.spacing**2 * factor)
+        self.c.cohesion[None] = k / DELIVERED_PER_SIGMA
+        self.c.gamma[None] = k / DELIVERED_PER_SIGMA / ctx.kernel_mass
+
+    @ti.func
+    def prepare(self, n):
+        """The normals n_i / h (the colour field's gradient), then each particle's
+        acceleration (the module's docstring)."""
+        ctx = self.context
+        self.colour.compute(ctx.kernel_mass, 0.0, n, False)
+        for i in range(n):
+            a = ti.Vector([0.0, 0.0])
+            ctx.fluid_grid.for_each_neighbour(
+                i, ctx.fluid.x[i], self._pair, a, ti.static(self.cells)
+            )
+            self.accel[i] = a
+
+    @ti.func
+    def _pair(self, i, j, a: ti.template()):
+        ctx = self.context
+        x_ij = ctx.fluid.x[i] - ctx.fluid.x[j]
+        r = ti.sqrt(x_ij.dot(x_ij))
+        if r < self.kernels.support and i != j:
+            rho0 = ctx.physics.rest_density[None]
+            correction = 2.0 * rho0 / (ctx.fluid.rho[i] + ctx.fluid.rho[j])  # K_ij
+            cohesion = self.c.cohesion[None] * self.kernels.akinci_cohesion(r) / r * x_ij
+            h = ctx.support_radius
+            curvature = self.c.gamma[None] * h * (self.colour.normal[i] - self.colour.normal[j])
+            a -= correction * (cohesion + curvature)
+
+    @ti.func
+    def particle(self, i):
+        return self.accel[i]
+
+    def bulk_pressure(self, x, inner):
+        """The cohesion's mean virial pressure at the particles `inner` (becker2007's
+        `virial_pressure` with the pair weight C(r) / r; in the bulk K_ij is about 1 and the
+        normals, so the curvature term, about 0)."""
+        k = float(self.c.cohesion[None])
+        support = self.kernels.support
+        return virial_pressure(x, inner, k, akinci_pair_weight, support, self.context.rest_density)
