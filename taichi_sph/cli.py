@@ -73,7 +73,8 @@ def build_parser():
     parser.add_argument(
         "--out",
         metavar="FILE",
-        help="output: .gif, .mp4 (needs imageio-ffmpeg) or .png (the last frame)",
+        help="output: .gif, .mp4 (needs imageio-ffmpeg), .png (the last frame) or .pvd (a "
+        "ParaView time series: the water, solids and bodies of every frame)",
     )
     parser.add_argument(
         "--scene",
@@ -180,13 +181,13 @@ def run(argv):
 
     scene = configured_scene(args.scene, args.quality, **overrides_from(args))
     if args.out:
-        export.check_output_path(args.out)
+        export.check_output_path(args.out, suffixes=export.OUT_SUFFIXES)
     if args.dump:
         export.check_output_path(args.dump, suffixes=(".npz",))
     if not args.headless:
         return window(scene, args)
     if not args.out and not args.dump:
-        raise ConfigError("--headless needs --out FILE (.gif, .mp4, .png) or --dump FILE.npz")
+        raise ConfigError("--headless needs --out FILE (.gif, .mp4, .png, .pvd) or --dump FILE.npz")
     return headless(scene, parse_size(args.size) if args.size else scene.render_size, args)
 
 
@@ -249,8 +250,16 @@ def validate(argv):
     parser.add_argument("--model", choices=[*models, "all"], default="all", help="default all")
     parser.add_argument(
         "--solver",
-        choices=registry.PRESSURE_SOLVERS.names(),
-        help=f"pressure solver (default {registry.PRESSURE_SOLVERS.default})",
+        choices=[*registry.PRESSURE_SOLVERS.names(), "all"],
+        help=f"pressure solver, or all (default {registry.PRESSURE_SOLVERS.default})",
+    )
+    parser.add_argument(
+        "--resolutions",
+        type=_resolutions,
+        metavar="N,N,...",
+        help="particles in the square drop, each a resolution (default "
+        + ",".join(str(r) for r in validate_module.RESOLUTIONS)
+        + "; 10,000 takes minutes a check)",
     )
     parser.add_argument(
         "--out-dir",
@@ -261,8 +270,31 @@ def validate(argv):
     parser.add_argument("--arch", choices=CHOICES, default="auto")
     args = parser.parse_args(argv)
     models = models if args.model == "all" else (args.model,)
-    validate_module.run(args.quick, args.out_dir, args.solver, models, args.arch)
+    validate_module.run(args.quick, args.out_dir, args.solver, models, args.arch, args.resolutions)
     return 0
+
+
+def _solid_boxes(scene, sim):
+    """(min, max) of the domain's walls (where it has them) and of the static solids."""
+    from .boundary.sampling import domain_wall_boxes, wall_band
+
+    walls = ()
+    if scene.walls:
+        walls = domain_wall_boxes(scene.domain, wall_band(sim.spacing, sim.support_radius))
+    return (*walls, *((box.min, box.max) for box in scene.static_solids))
+
+
+def _resolutions(text):
+    """'625,2500,10000' -> (625, 2500, 10000): whole numbers of at least 16."""
+    try:
+        values = tuple(int(v) for v in text.split(","))
+    except ValueError:
+        values = ()
+    if not values or min(values) < 16:
+        raise argparse.ArgumentTypeError(
+            f"'{text}' is not a list of particle counts of at least 16, such as 625,2500"
+        )
+    return values
 
 
 def soak(argv):
@@ -354,7 +386,11 @@ def headless(scene, size, args):
     frame_count = max(
         1, math.ceil(sim.duration * fps - 1e-9)
     )  # the last frame lands on the duration
-    recorder = FrameRecorder(sim, renderer if args.out else None, dump=bool(args.dump))
+    paraview = bool(args.out) and Path(args.out).suffix.lower() == export.PARAVIEW_SUFFIX
+    frames_out = bool(args.out) and not paraview
+    recorder = FrameRecorder(
+        sim, renderer if frames_out else None, dump=bool(args.dump) or paraview
+    )
     recorder.capture()
     error = None
     try:
@@ -370,8 +406,10 @@ def headless(scene, size, args):
             )
     except (SimulationDiverged, KeyboardInterrupt) as err:
         error = err
-    if args.out:
+    if frames_out:
         export.write_frames(args.out, recorder.frames, fps)
+    if paraview:
+        export.write_paraview(args.out, recorder.records, _solid_boxes(scene, sim))
     if args.dump:
         export.write_dump(args.dump, recorder.records)
     wall = time.perf_counter() - started

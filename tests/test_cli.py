@@ -7,22 +7,12 @@ import sys
 import imageio.v3 as iio
 import numpy as np
 import pytest
-from conftest import ROOT
+from conftest import ROOT, run_main
 
 from taichi_sph.config.scene import SCENE_DIR as SCENES
 from taichi_sph.config.scene import Scene
 
-
-def run(*args, cwd=ROOT):
-    env = {**os.environ, "TI_SKIP_VERSION_CHECK": "ON"}
-    return subprocess.run(
-        [sys.executable, str(ROOT / "main.py"), *args],
-        cwd=cwd,
-        env=env,
-        capture_output=True,
-        text=True,
-        timeout=600,
-    )
+run = run_main
 
 
 def test_headless_gif_has_the_frames_and_they_change(tmp_path):

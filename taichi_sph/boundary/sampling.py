@@ -24,6 +24,20 @@ def wall_band(spacing, support_radius):
 
 
 DOMAIN_WALLS = ("floor", "left wall", "right wall", "ceiling")
+
+
+def domain_wall_boxes(domain, band):
+    """The walled domain's four walls as boxes (min, max) of thickness `band` outside it, in
+    DOMAIN_WALLS' order (the corners go with the floor and the ceiling)."""
+    w, h = domain
+    return (
+        ((-band, -band), (w + band, 0.0)),
+        ((-band, 0.0), (0.0, h)),
+        ((w, 0.0), (w + band, h)),
+        ((-band, h), (w + band, h + band)),
+    )
+
+
 # The boxes a run keeps in reserve for Simulation.drop_box (the window's b key): SPARE_BOX
 # spacings wide and high, of SPARE_DENSITY (they float, a little under half submerged).
 SPARE_BOX = (12, 6)

@@ -1,4 +1,5 @@
-"""Output files: GIF, MP4 (with imageio-ffmpeg) and PNG frames, and .npz particle dumps.
+"""Output files: GIF, MP4 (with imageio-ffmpeg) and PNG frames, .npz particle dumps, and
+ParaView time series (.pvd, with a folder of .vtu files written by meshio).
 
 Every file is written under a temporary name beside its target and renamed when
 complete, so an interrupted run never leaves a half-written file in place of a result.
@@ -6,6 +7,7 @@ complete, so an interrupted run never leaves a half-written file in place of a r
 
 import importlib.util
 import os
+import shutil
 import tempfile
 from pathlib import Path
 
@@ -14,6 +16,9 @@ import numpy as np
 from ..config.errors import ConfigError
 
 ANIMATION_SUFFIXES = (".gif", ".mp4", ".png")
+PARAVIEW_SUFFIX = ".pvd"
+OUT_SUFFIXES = (*ANIMATION_SUFFIXES, PARAVIEW_SUFFIX)
+DISC_SIDES = 32  # a disc's polygon in the ParaView output
 
 
 def check_output_path(path, suffixes=ANIMATION_SUFFIXES):
@@ -33,6 +38,11 @@ def check_output_path(path, suffixes=ANIMATION_SUFFIXES):
     folder = path.parent
     if path.is_dir():
         raise ConfigError(f"output '{path}' is a folder")
+    if suffix == PARAVIEW_SUFFIX and path.with_suffix("").exists():
+        if not path.with_suffix("").is_dir():
+            raise ConfigError(
+                f"output '{path}': its frames go into '{path.with_suffix('')}', which is a file"
+            )
     if not folder.is_dir():
         raise ConfigError(f"output '{path}': folder '{folder}' does not exist")
     if not os.access(folder, os.W_OK) or (path.exists() and not os.access(path, os.W_OK)):
@@ -107,3 +117,116 @@ def write_dump(path, records):
             arr[k, : len(r[key])] = r[key]
         out[key] = arr
     _atomic(path, lambda tmp: np.savez_compressed(tmp, **out))
+
+
+def write_paraview(path, records, static_solids):
+    """A ParaView time series: `path` (run.pvd) lists, for each record's time, the water
+    (run/run_00000.vtu: the particles as vertices with velocity in m/s, density in kg/m^3 and
+    pressure in Pa) and, where the scene has any, the solids and rigid bodies
+    (run/run_solids_00000.vtu: boxes as quads and discs as polygons, `body` 1 for a rigid body)
+    of that frame, at z = 0: `static_solids` as (min, max) boxes in m in every frame, the
+    records' `shapes` (Simulation.shapes rows) where they are then. The frames are written
+    into a temporary folder that replaces run/ when complete, then the .pvd, so an interrupted
+    run leaves the last complete series."""
+    import meshio
+
+    path = Path(path)
+    folder = path.with_suffix("")
+    stem = path.stem
+    staging = Path(tempfile.mkdtemp(prefix=f".{stem}.", dir=path.parent))
+    try:
+        entries = []
+        for k, record in enumerate(records):
+            water = f"{stem}_{k:05d}.vtu"
+            _water_mesh(meshio, record).write(staging / water, file_format="vtu")
+            entries.append((record["time"], 0, water))
+            solids = _solids_mesh(meshio, static_solids, record.get("shapes", np.zeros((0, 7))))
+            if solids is not None:
+                name = f"{stem}_solids_{k:05d}.vtu"
+                solids.write(staging / name, file_format="vtu")
+                entries.append((record["time"], 1, name))
+        _replace_folder(staging, folder)
+        _atomic(path, lambda tmp: Path(tmp).write_text(_pvd(entries, folder.name)))
+    finally:
+        if staging.exists():
+            shutil.rmtree(staging)
+
+
+def _water_mesh(meshio, record):
+    x, n = np.asarray(record["x"], np.float64), len(record["rho"])
+    flat = np.zeros((n, 1))
+    return meshio.Mesh(
+        np.hstack([x, flat]),
+        [("vertex", np.arange(n).reshape(-1, 1))],
+        point_data={
+            "velocity": np.hstack([np.asarray(record["v"], np.float64), flat]),
+            "density": np.asarray(record["rho"], np.float64),
+            "pressure": np.asarray(record["p"], np.float64),
+        },
+    )
+
+
+def _solids_mesh(meshio, static_solids, shapes):
+    """The static boxes and the moving solids' and bodies' shapes (Simulation.shapes rows), or
+    None where there are none."""
+    quads = [(_box(lo, hi), 0.0) for lo, hi in static_solids]
+    discs = []
+    for kind, cx, cy, angle, hx, hy, body in np.asarray(shapes).reshape(-1, 7):
+        if kind == 0:
+            quads.append((_turned_box((cx, cy), angle, (hx, hy)), body))
+        else:
+            discs.append((_disc((cx, cy), hx), body))
+    blocks = [b for b in (quads, discs) if b]
+    if not blocks:
+        return None
+    points, cells, bodies = [], [], []
+    for block in blocks:
+        corners = len(block[0][0])
+        first = sum(len(p) for p in points)
+        ids = first + np.arange(len(block) * corners).reshape(len(block), corners)
+        points += [corners_xy for corners_xy, _ in block]
+        cells.append(("quad" if corners == 4 else "polygon", ids))
+        bodies.append(np.array([body for _, body in block], np.float64))
+    xy = np.concatenate(points)
+    return meshio.Mesh(np.hstack([xy, np.zeros((len(xy), 1))]), cells, cell_data={"body": bodies})
+
+
+def _box(lo, hi):
+    return np.array([[lo[0], lo[1]], [hi[0], lo[1]], [hi[0], hi[1]], [lo[0], hi[1]]], float)
+
+
+def _turned_box(centre, angle, half):
+    c, s = np.cos(angle), np.sin(angle)
+    local = _box((-half[0], -half[1]), half)
+    return np.asarray(centre) + local @ np.array([[c, s], [-s, c]])
+
+
+def _disc(centre, radius):
+    t = np.linspace(0.0, 2.0 * np.pi, DISC_SIDES, endpoint=False)
+    return np.asarray(centre) + radius * np.stack([np.cos(t), np.sin(t)], axis=1)
+
+
+def _replace_folder(staging, folder):
+    """Move the complete `staging` folder onto `folder`, the old one (if any) removed after."""
+    old = None
+    if folder.exists():
+        old = folder.with_name(f".{folder.name}.old")
+        if old.exists():
+            shutil.rmtree(old)
+        folder.rename(old)
+    staging.rename(folder)
+    if old is not None:
+        shutil.rmtree(old)
+
+
+def _pvd(entries, folder):
+    """The .pvd collection: one DataSet per (time, part, file), the files under `folder`."""
+    rows = "\n".join(
+        f'    <DataSet timestep="{t:.9g}" part="{part}" file="{folder}/{name}"/>'
+        for t, part, name in entries
+    )
+    return (
+        '<?xml version="1.0"?>\n'
+        '<VTKFile type="Collection" version="0.1" byte_order="LittleEndian">\n'
+        f"  <Collection>\n{rows}\n  </Collection>\n</VTKFile>\n"
+    )

@@ -9,8 +9,10 @@ do, at the paper's resolution (625 particles in the square drop) and at 4x that 
   cylinder's form; Lamb, Hydrodynamics, sec. 274).
 
 Each runs on the drop scene's physics (sigma, rho, viscosity, no gravity) with the scene's
-default pressure solver unless one is named. A table is printed and written as CSV, Markdown
-and (where matplotlib is installed) a PNG.
+default pressure solver unless one is named, and again with the time step 10 % shorter
+(time_step_factor 0.9): the table gives each figure at the default step and its spread over
+the two, and marks a figure whose spread exceeds its tolerance as noise, not a result. A
+table is printed and written as CSV, Markdown and (where matplotlib is installed) a PNG.
 """
 
 import csv
@@ -30,12 +32,15 @@ from .metrics import roundness
 MODELS = registry.SURFACE_TENSION.live_methods()  # every registered model the window offers
 RESOLUTIONS = (625, 2500)  # particles in the paper's 0.02 m square drop
 SQUARE_SIDE = 0.02  # m, the paper's drop
-LAPLACE_RADII = (0.008, 0.016)  # m
+LAPLACE_RADII = (0.008, 0.012, 0.016)  # m: sigma from the slope over three
 RAYLEIGH_RADIUS = SQUARE_SIDE / math.sqrt(math.pi)  # m, the square drop's own area
 RAYLEIGH_STRAIN = 0.06  # the elliptic start: semi-axes R (1 + e) and R / (1 + e)
 ROUND_SECONDS = 1.0
 LAPLACE_SETTLE, LAPLACE_SECONDS = 0.15, 0.35  # average the pressure over [settle, seconds]
 RAYLEIGH_PERIODS = 2.5  # how long the elliptic drop is watched, in Rayleigh periods
+# Each check runs at these time_step_factors: its figure is the first's, its spread the two's
+TIME_STEP_FACTORS = (1.0, 0.9)
+ROUNDNESS_TOLERANCE = 0.01  # the spread of a roundness that still reads as a result
 
 
 @dataclass
@@ -52,10 +57,28 @@ class Check:
     unit: str
     note: str = ""
     series: list = field(default_factory=list)  # (t, value) samples, for the plot
+    solver: str = ""
+    # over TIME_STEP_FACTORS: |difference| over the expected value (roundness: absolute)
+    spread: float = float("nan")
 
     @property
     def error(self):
         return self.measured / self.expected - 1.0 if self.expected else float("nan")
+
+    @property
+    def tolerance(self):
+        """The target the issue sets this figure (roundness: its spread's bound): Laplace and
+        Rayleigh 10 % at the paper's resolution and 5 % finer, sigma from the slope 5 %."""
+        if self.test == "roundness":
+            return ROUNDNESS_TOLERANCE
+        if self.test == "laplace slope":
+            return 0.05
+        return 0.10 if self.resolution <= RESOLUTIONS[0] else 0.05
+
+    @property
+    def noise(self):
+        """True where the figure moved by more than its tolerance when the step did."""
+        return math.isfinite(self.spread) and self.spread > self.tolerance
 
 
 def drop_scene(fluid, duration):
@@ -77,12 +100,15 @@ def spacing(resolution):
     return SQUARE_SIDE / math.sqrt(resolution)
 
 
-def disc_simulation(model, resolution, radius, strain, duration, solver, arch):
-    """A drop of area pi R^2 on the lattice spacing of `resolution`, elliptic by `strain`."""
+def disc_simulation(model, resolution, radius, strain, duration, solver, arch, step=1.0):
+    """A drop of area pi R^2 on the lattice spacing of `resolution`, elliptic by `strain`, at
+    time_step_factor `step`."""
     a, b = radius * (1.0 + strain), radius / (1.0 + strain)
     scene = drop_scene([{"centre": [0.05, 0.05], "radii": [a, b]}], duration)
     particles = max(16, round(math.pi * a * b / spacing(resolution) ** 2))
-    return simulation(scene, solver, arch, particles=particles, surface_tension=model)
+    return simulation(
+        scene, solver, arch, particles=particles, surface_tension=model, time_step_factor=step
+    )
 
 
 def simulation(scene, solver, arch, **params):
@@ -105,9 +131,16 @@ def watch(sim, seconds, samples, measure):
     return series, note
 
 
-def roundness_check(model, resolution, solver=None, arch=None, seconds=ROUND_SECONDS):
+def roundness_check(model, resolution, solver=None, arch=None, seconds=ROUND_SECONDS, step=1.0):
     """The paper's square drop at `resolution` particles: roundness by `seconds`."""
-    sim = simulation(Scene.load("drop"), solver, arch, particles=resolution, surface_tension=model)
+    sim = simulation(
+        Scene.load("drop"),
+        solver,
+        arch,
+        particles=resolution,
+        surface_tension=model,
+        time_step_factor=step,
+    )
     series, note = watch(sim, seconds, 20, lambda s: roundness(s["x"]))
     measured = series[-1][1] if note == "held" else float("nan")
     return Check(
@@ -130,9 +163,9 @@ def interior_pressure(sim, state):
     return p if model is None else p + model.bulk_pressure(state["x"], inner)
 
 
-def laplace_check(model, resolution, radius, solver=None, arch=None):
+def laplace_check(model, resolution, radius, solver=None, arch=None, step=1.0):
     """A round drop of radius R at rest: its interior pressure against sigma / R."""
-    sim = disc_simulation(model, resolution, radius, 0.0, LAPLACE_SECONDS, solver, arch)
+    sim = disc_simulation(model, resolution, radius, 0.0, LAPLACE_SECONDS, solver, arch, step)
     r = equivalent_radius(sim)
     series, note = watch(sim, LAPLACE_SECONDS, 35, lambda state: interior_pressure(sim, state))
     late = [p for t, p in series if t >= LAPLACE_SETTLE - 1e-9]
@@ -152,23 +185,24 @@ def laplace_check(model, resolution, radius, solver=None, arch=None):
 
 
 def laplace_slope(checks):
-    """sigma from two Laplace checks, (p1 - p2) / (1/R1 - 1/R2): free of any pressure the
-    model holds in the bulk whatever the radius (a pairwise cohesion's, or the rest of its
-    virial estimate)."""
-    first, second = checks[0], checks[-1]
-    sigma = first.expected * first.radius
-    measured = (first.measured - second.measured) / (1.0 / first.radius - 1.0 / second.radius)
-    offset = first.measured - measured / first.radius  # p = offset + sigma / R
+    """sigma from the Laplace checks at several radii, the least-squares slope of p against
+    1/R (p = offset + sigma / R): free of any pressure the model holds in the bulk whatever
+    the radius (a pairwise cohesion's, or the rest of its virial estimate)."""
+    first = checks[0]
+    curvature = np.array([1.0 / c.radius for c in checks])
+    pressure = np.array([c.measured for c in checks])
+    measured, offset = np.polyfit(curvature, pressure, 1) if len(checks) > 1 else (np.nan,) * 2
     return Check(
         "laplace slope",
         first.model,
-        first.particles + second.particles,
+        sum(c.particles for c in checks),
         first.resolution,
         0.0,
-        sigma,
-        measured,
+        first.expected * first.radius,
+        float(measured),
         "N/m",
         f"bulk offset {offset:.3g} Pa",
+        solver=first.solver,
     )
 
 
@@ -213,11 +247,22 @@ def damped_fit(t, y, omega_guess):
     return float(w), float(g)
 
 
-def rayleigh_check(model, resolution, solver=None, arch=None):
+def viscous_decay(nu, radius, n=2):
+    """2 n (n - 1) nu / R^2 (1/s): the amplitude decay rate of a 2D drop's capillary mode n
+    by its viscosity, 4 nu / R^2 for n = 2. Lamb's dissipation method (Hydrodynamics, sec.
+    355, which gives (n - 1)(2 n + 1) nu / R^2 for a sphere) on the 2D potential flow
+    phi = r^n cos(n theta): the dissipation 2 mu int e_ij e_ij dA = 4 pi mu n^2 (n - 1)
+    R^(2n-2) over the energy rho pi n R^(2n) (kinetic plus capillary, equal on average)
+    halves into the amplitude's rate."""
+    return 2.0 * n * (n - 1) * nu / radius**2
+
+
+def rayleigh_check(model, resolution, solver=None, arch=None, step=1.0):
     """A slightly elliptic drop: the period of its mode-2 oscillation (undamped, from the fit's
-    frequency and decay rate, omega0^2 = omega^2 + gamma^2) against Rayleigh's."""
+    frequency and decay rate, omega0^2 = omega^2 + gamma^2) against Rayleigh's, and its decay
+    against the viscous rate."""
     radius = RAYLEIGH_RADIUS
-    sim = disc_simulation(model, resolution, radius, RAYLEIGH_STRAIN, 1.0, solver, arch)
+    sim = disc_simulation(model, resolution, radius, RAYLEIGH_STRAIN, 1.0, solver, arch, step)
     r = equivalent_radius(sim)
     omega_r = rayleigh_omega(sim.params["sigma"], sim.params["rest_density"], r)
     seconds = RAYLEIGH_PERIODS * 2 * math.pi / omega_r
@@ -228,23 +273,51 @@ def rayleigh_check(model, resolution, solver=None, arch=None):
         t, y = zip(*series)
         w, g = damped_fit(t, y, omega_r)
         measured = 2 * math.pi / math.sqrt(w * w + g * g)
-        note = f"decay {g:.2f} 1/s"
+        viscous = viscous_decay(sim.params["viscosity"], r)
+        note = f"decay {g:.2f} 1/s, {g / viscous:.2f} x the viscous {viscous:.2f}"
     return Check(
         "rayleigh", model, sim.particle_count, resolution, r, expected, measured, "s", note, series
     )
 
 
+def with_spread(first, others):
+    """`first` with its spread over the same checks at the other steps, marked as noise in its
+    note where the spread exceeds its tolerance."""
+    values = [c.measured for c in (first, *others)]
+    spread = max(values) - min(values)
+    if first.test != "roundness":
+        spread /= abs(first.expected)
+    first.spread = spread
+    if first.noise:
+        first.note += f"; NOISE: moved {spread:.1%} with the step (tolerance {first.tolerance:.0%})"
+    return first
+
+
 def checks(models, resolutions, solver=None, arch=None):
-    """Every check of every model at every resolution, in order, as they finish."""
+    """Every check of every model at every resolution, each at TIME_STEP_FACTORS, in order, as
+    they finish."""
+    name = solver or registry.PRESSURE_SOLVERS.default
     for model in models:
         for resolution in resolutions:
-            yield roundness_check(model, resolution, solver, arch)
+            steps = TIME_STEP_FACTORS
+            rounds = [roundness_check(model, resolution, solver, arch, step=f) for f in steps]
+            yield _named(with_spread(rounds[0], rounds[1:]), name)
+            # laplace[k][r]: the drop of the r-th radius at the k-th step
             laplace = [
-                laplace_check(model, resolution, radius, solver, arch) for radius in LAPLACE_RADII
+                [laplace_check(model, resolution, r, solver, arch, f) for r in LAPLACE_RADII]
+                for f in steps
             ]
-            yield from laplace
-            yield laplace_slope(laplace)
-            yield rayleigh_check(model, resolution, solver, arch)
+            for r in range(len(LAPLACE_RADII)):
+                yield _named(with_spread(laplace[0][r], [k[r] for k in laplace[1:]]), name)
+            slopes = [laplace_slope(k) for k in laplace]
+            yield _named(with_spread(slopes[0], slopes[1:]), name)
+            rayleigh = [rayleigh_check(model, resolution, solver, arch, f) for f in steps]
+            yield _named(with_spread(rayleigh[0], rayleigh[1:]), name)
+
+
+def _named(check, solver):
+    check.solver = solver
+    return check
 
 
 COLUMNS = (
@@ -258,6 +331,8 @@ COLUMNS = (
     "unit",
     "error_pct",
     "note",
+    "spread_pct",
+    "solver",
 )
 
 
@@ -273,7 +348,16 @@ def row(check):
         "unit": check.unit,
         "error_pct": "" if check.test == "roundness" else f"{100 * check.error:+.1f}",
         "note": check.note,
+        "spread_pct": "" if not math.isfinite(check.spread) else _spread_text(check),
+        "solver": check.solver,
     }
+
+
+def _spread_text(check):
+    """The spread over the two steps: percent of the expected value (roundness: absolute)."""
+    if check.test == "roundness":
+        return f"{check.spread:.3f}"
+    return f"{100 * check.spread:.1f}"
 
 
 def line(check):
@@ -281,31 +365,38 @@ def line(check):
     what = {
         "roundness": f"square drop, roundness at {ROUND_SECONDS:g} s",
         "laplace": f"round drop R = {1000 * check.radius:.1f} mm, interior pressure vs sigma/R",
-        "laplace slope": "sigma from the two round drops' pressures",
+        "laplace slope": "sigma from the round drops' pressures (slope over 1/R)",
         "rayleigh": f"elliptic drop R = {1000 * check.radius:.1f} mm, mode-2 period vs Rayleigh",
     }[check.test]
     error = "" if check.test == "roundness" else f" ({100 * check.error:+.1f} %)"
+    if math.isfinite(check.spread):
+        unit = "" if check.test == "roundness" else " %"
+        error += f" [spread {_spread_text(check)}{unit}]"
     return (
-        f"{check.model:<10} {check.resolution:>5} ({check.particles:>5} particles)  {what}: "
+        f"{check.model:<10} {check.solver:<6} {check.resolution:>5} "
+        f"({check.particles:>5} particles)  {what}: "
         f"{check.measured:.4g}{(' ' + check.unit) if check.unit else ''} "
         f"against {check.expected:.4g}{error}; "
         f"{check.note}"
     )
 
 
-def run(quick, out_dir, solver=None, models=MODELS, arch=None):
-    """Run the checks (the paper's resolution only if `quick`), print them, and write
-    validate.csv, validate.md and (with matplotlib) validate.png into out_dir."""
+def run(quick, out_dir, solver=None, models=MODELS, arch=None, resolutions=None):
+    """Run the checks (the paper's resolution only if `quick`, else `resolutions` or
+    RESOLUTIONS) with `solver` (None: the scene's; "all": each registered one), print them,
+    and write validate.csv, validate.md and (with matplotlib) validate.png into out_dir."""
     out_dir = Path(out_dir)
     try:
         out_dir.mkdir(parents=True, exist_ok=True)
     except OSError as err:
         raise ConfigError(f"cannot write into '{out_dir}': {err.strerror}") from None
-    resolutions = RESOLUTIONS[:1] if quick else RESOLUTIONS
+    resolutions = RESOLUTIONS[:1] if quick else (resolutions or RESOLUTIONS)
+    solvers = registry.PRESSURE_SOLVERS.names() if solver == "all" else (solver,)
     done = []
-    for check in checks(models, resolutions, solver, arch):
-        done.append(check)
-        print(line(check), flush=True)
+    for each in solvers:
+        for check in checks(models, resolutions, each, arch):
+            done.append(check)
+            print(line(check), flush=True)
     with open(out_dir / "validate.csv", "w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=COLUMNS)
         writer.writeheader()

@@ -84,7 +84,7 @@ def _spread(sim):
     )
 
 
-@pytest.mark.parametrize("model", ["brackbill", "becker"])
+@pytest.mark.parametrize("model", ["brackbill", "becker", "akinci"])
 @pytest.mark.parametrize("solver", solvers())
 def test_a_drop_at_100_sigma_holds_together_or_stops_named(ti_cpu, model, solver):
     """Issue 11: at 100 x water's sigma the drop stays together or the run stops with a named
@@ -125,18 +125,19 @@ def test_brackbill_damping_floor_is_only_where_the_surface_lacks_it(ti_cpu):
     assert sim.coefficients()["SurfaceTension_Brackbill1992.surface_viscosity"] == 0.0
 
 
-def test_akinci_square_drop_rounds_and_keeps_its_momentum(ti_cpu):
-    """Akinci 2013 at its default reach (4 spacings): the square drop ends round (measured with
-    DFSPH at 625 particles: 0.973 at 0.2 s, 0.969 at 1 s; at the SPH support, 2 spacings, as
-    SPlisHSPlasH, it froze at 0.87, and at 3 at 0.95). Its terms are antisymmetric pairs, so
-    the net force is 0 (momentum per particle under 1e-7 m/s). The curvature term is not
-    central, so the spin is not kept to rounding: it stays small."""
-    sim = Simulation.from_scene("drop", surface_tension="akinci", pressure_solver="dfsph")
-    start = roundness(sim.state()["x"])
-    sim.advance(0.6)
+@pytest.mark.parametrize("packing", ["square", "hexagonal", "jittered"])
+def test_akinci_drop_ends_round_and_keeps_its_momentum_and_spin(ti_cpu, packing):
+    """Akinci 2013 at its default reach (4 spacings): the square drop ends round by 1 s from
+    every start (measured with DFSPH at 625 particles: 0.977 square, 0.963 hexagonal, 0.976
+    jittered; at the SPH support, 2 spacings, as SPlisHSPlasH, it froze at 0.87). Its pairs
+    are antisymmetric, so the net force is 0 (the mean velocity under 1e-7 m/s); its curvature
+    term's torque is taken off (without that the drop spun at 5 rad/s at 100 x sigma)."""
+    sim = Simulation.from_scene(
+        "drop", surface_tension="akinci", packing=packing, pressure_solver="dfsph"
+    )
+    sim.advance(1.0)
     s = sim.state()
-    assert start == pytest.approx(0.729, abs=0.01)
     assert roundness(s["x"]) >= 0.95
     assert np.abs(s["v"].mean(axis=0)).max() < 1e-7
     out, drift, omega = _spread(sim)
-    assert out == 0.0 and abs(omega) < 0.05
+    assert out == 0.0 and abs(omega) < 0.01

@@ -65,6 +65,8 @@ def test_brackbill_laplace_pressure_of_a_round_drop(ti_cpu):
         (["--model", "marangoni"], "invalid choice: 'marangoni'"),
         (["--solver", "iisph"], "invalid choice: 'iisph'"),
         (["--out-dir", "README.md"], "cannot write into 'README.md'"),
+        (["--resolutions", "625,lots"], "'625,lots' is not a list of particle counts"),
+        (["--resolutions", "4"], "of at least 16"),
     ],
 )
 def test_bad_validate_arguments_give_one_clear_message(args, message):
@@ -78,6 +80,27 @@ def test_bad_validate_arguments_give_one_clear_message(args, message):
     assert result.returncode == 2
     assert "Traceback" not in result.stderr
     assert message in result.stderr
+
+
+def test_the_viscous_decay_is_the_2d_drops():
+    """2 n (n - 1) nu / R^2: 4 nu / R^2 for mode 2 (3.13 1/s for the drop scene's nu = 1e-4 and
+    R = 11.3 mm), 12 nu / R^2 for mode 3."""
+    assert validate.viscous_decay(1e-4, 0.0113) == pytest.approx(4e-4 / 0.0113**2)
+    assert validate.viscous_decay(1e-4, 0.0113, n=3) == pytest.approx(12e-4 / 0.0113**2)
+
+
+def test_a_figure_that_moves_with_the_step_is_marked_noise():
+    """The spread over the two steps is relative to the expected value; beyond the check's
+    tolerance (10 % at 625, 5 % at 2,500) the note says so."""
+
+    def period(measured, resolution=625):
+        return validate.Check("rayleigh", "becker", 624, resolution, 0.0113, 0.36, measured, "s")
+
+    steady = validate.with_spread(period(0.37), [period(0.38)])
+    assert steady.spread == pytest.approx(0.01 / 0.36) and not steady.noise
+    assert "NOISE" not in steady.note
+    moved = validate.with_spread(period(0.37, 2500), [period(0.40, 2500)])
+    assert moved.noise and "NOISE: moved 8.3% with the step (tolerance 5%)" in moved.note
 
 
 def test_the_laplace_slope_is_free_of_a_bulk_offset():

@@ -9,7 +9,8 @@ rho_j), which boosts them where the surface is particle-deficient:
 n_i the colour field's gradient (colour_field.py) times the SPH support h: about 0 in the
 bulk, the inward normal at the surface. Both terms are antisymmetric in i and j (symmetric
 K_ij, equal masses), so the net force is 0; the cohesion is central, the curvature term is
-not, so a drop's spin is not kept exactly (the paper's form; see the note below).
+not: at 100 x sigma a free drop spun up to 5 rad/s in 0.5 s (DFSPH), so its net torque is
+taken off the water as a whole, as Brackbill's is (balance.py).
 
 Departures from SPlisHSPlasH, each for a reason the notes give
 (../shared/notes/surface-tension.md, section 2):
@@ -26,7 +27,8 @@ Departures from SPlisHSPlasH, each for a reason the notes give
   the SPH support), 4 by default. SPlisHSPlasH's is the SPH support, 2 spacings: there the
   square drop froze as an elastic solid (roundness 0.87 at 1 s, DFSPH, 625 particles), as
   Becker's does at that reach; at 3, 0.953, and at 2,500 particles it rang at 0.087 s (an
-  elastic mode, not the capillary one); at 4, 0.969.
+  elastic mode, not the capillary one); at 4, 0.977 (0.963 from the hexagonal start, 0.976
+  from the jittered one).
 
 Measured (mode-2 period of the elliptic drop against Rayleigh's, `validate`'s check, with the
 Kirkwood-Buff gamma alone): the drop oscillates as if sigma were 3.6 (625 particles) and 4.5
@@ -48,6 +50,7 @@ import taichi as ti
 from ...config.param import Param
 from ...core import reference
 from ...core.kernels import SmoothingKernels
+from .balance import NetForceAndTorque
 from .base import SurfaceTension
 from .becker2007 import cohesion_line_tension_factor, virial_pressure
 from .colour_field import ColourField
@@ -88,6 +91,7 @@ class SurfaceTension_Akinci2013(SurfaceTension):
         self.cells = max(1, math.ceil(reach / context.fluid_grid.cell_size - 1e-9))
         self.colour = ColourField(context.fluid, context.neighbours, context.kernels)
         self.accel = ti.Vector.field(2, ti.f32, shape=max(1, context.fluid.capacity))
+        self.balance = NetForceAndTorque()
 
     def calibrate(self, params):
         super().calibrate(params)
@@ -101,7 +105,8 @@ class SurfaceTension_Akinci2013(SurfaceTension):
     @ti.func
     def prepare(self, n):
         """The normals n_i / h (the colour field's gradient), then each particle's
-        acceleration (the module's docstring)."""
+        acceleration (the module's docstring), less the net torque of the curvature term
+        (balance.py: the net force is 0 already, the pairs being antisymmetric)."""
         ctx = self.context
         self.colour.compute(ctx.kernel_mass, 0.0, n, False)
         for i in range(n):
@@ -110,6 +115,7 @@ class SurfaceTension_Akinci2013(SurfaceTension):
                 i, ctx.fluid.x[i], self._pair, a, ti.static(self.cells)
             )
             self.accel[i] = a
+        self.balance.remove(self.accel, ctx.fluid.x, n)
 
     @ti.func
     def _pair(self, i, j, a: ti.template()):

@@ -50,6 +50,7 @@ import taichi as ti
 
 from ...config.param import Param
 from ..drag import laplacian_drag
+from .balance import NetForceAndTorque
 from .base import SurfaceTension
 from .colour_field import ColourField
 
@@ -80,9 +81,7 @@ class SurfaceTension_Brackbill1992(SurfaceTension):
         )  # the damping floor; the paper's eq. 11 stays as printed
         self.colour = ColourField(context.fluid, context.neighbours, context.kernels)
         self.accel = ti.Vector.field(2, ti.f32, shape=max(1, context.fluid.capacity))
-        self.net = ti.Vector.field(2, ti.f32, shape=())
-        self.centre = ti.Vector.field(2, ti.f32, shape=())
-        self.spin = ti.Vector.field(2, ti.f32, shape=())
+        self.balance = NetForceAndTorque()
 
     def calibrate(self, params):
         super().calibrate(params)
@@ -117,25 +116,7 @@ class SurfaceTension_Brackbill1992(SurfaceTension):
         1.4 s. Taken off the surface particles alone, the same correction pushed one side in
         and the drop crept out of round (0.965 -> 0.931 over 1.5 s); spread over the water
         it moves nothing but the whole (equal masses: forces are m times accelerations)."""
-        x = ti.static(self.context.fluid.x)
-        self.net[None] = ti.Vector([0.0, 0.0])
-        self.centre[None] = ti.Vector([0.0, 0.0])
-        for i in range(n):
-            self.net[None] += self.accel[i]
-            self.centre[None] += x[i]
-        count = ti.max(ti.cast(n, ti.f32), 1.0)
-        mean, centre = self.net[None] / count, self.centre[None] / count
-        self.spin[None] = ti.Vector([0.0, 0.0])  # (torque, moment of inertia) about the centre
-        for i in range(n):
-            self.accel[i] -= mean
-            d = x[i] - centre
-            self.spin[None] += ti.Vector(
-                [d[0] * self.accel[i][1] - d[1] * self.accel[i][0], d.dot(d)]
-            )
-        angular = self.spin[None][0] / ti.max(self.spin[None][1], 1e-30)
-        for i in range(n):
-            d = x[i] - centre
-            self.accel[i] -= angular * ti.Vector([-d[1], d[0]])
+        self.balance.remove(self.accel, self.context.fluid.x, n)
 
     @ti.func
     def pair(self, i, j, x_ij, r2, r):
