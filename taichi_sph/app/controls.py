@@ -331,6 +331,7 @@ class Controller:
             f"dt = {sim.dt:.2e} s ({sim.binding_limit or 'no'} limit)",
             load_line(sim.wall_forces()),
             f"{self.param} = {sim.params[self.param]:g}",
+            f"colour: {self.renderer.legend()}",
             ", ".join(state),
             *textwrap.wrap(self.message, LINE_WIDTH),
         ]

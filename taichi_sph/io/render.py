@@ -10,6 +10,11 @@ import numpy as np
 import taichi as ti
 
 COLOURINGS = ("speed", "density", "pressure")
+UNITS = {"speed": "m/s", "density": "kg/m^3", "pressure": "Pa"}
+# The colour bar in a strip of its own at the right edge (pictures at least LEGEND_FROM pixels
+# wide): the strip's, the bar's width and its margin in pixels, its span of the height
+LEGEND_STRIP, LEGEND_WIDTH, LEGEND_MARGIN, LEGEND_SPAN = 80, 10, 12, (0.2, 0.8)
+LEGEND_FROM = 320
 BACKGROUND = (0.06, 0.07, 0.10)
 PANEL = (0.035, 0.04, 0.055)
 WALL = (0.55, 0.53, 0.50)
@@ -19,14 +24,16 @@ BODY = (0.80, 0.52, 0.25)  # a rigid body: wood
 @ti.data_oriented
 class Renderer:
     """Draws one simulation into an image of `size` (width, height) pixels, the scene in the
-    part right of `panel_width` pixels."""
+    part right of `panel_width` pixels and, where the picture is wide enough, left of a strip
+    that holds the colour bar."""
 
     def __init__(self, sim, size, panel_width=0):
         self.sim = sim  # read through its public API only: scene, spacing, view()
         self.width, self.height = int(size[0]), int(size[1])
         self.panel_width = int(panel_width)
         w, h = sim.scene.domain
-        view = self.width - self.panel_width
+        self.has_legend = self.width - self.panel_width >= LEGEND_FROM
+        view = self.width - self.panel_width - (LEGEND_STRIP if self.has_legend else 0)
         self.scale = min(view / w, self.height / h)  # pixels per metre, aspect kept
         self.offset = ti.Vector(
             [self.panel_width + 0.5 * (view - w * self.scale), 0.5 * (self.height - h * self.scale)]
@@ -38,6 +45,7 @@ class Renderer:
         self.background = ti.Vector.field(3, ti.f32, shape=(self.width, self.height))
         self.background.from_numpy(self._background(sim.scene))
         self.colouring = "speed"
+        self.scale_range = (0.0, 1.0)  # the colouring's (low, high) of the last draw
 
     def _background(self, scene):
         """Dark backdrop with the domain outlined and the static solids filled (built once,
@@ -71,6 +79,7 @@ class Renderer:
         """Fill `image` with the current frame."""
         view = self.sim.view()
         low, high = view.scales[self.colouring]  # the pressure solver's own scales
+        self.scale_range = (low, high)
         self._splat(
             view.count,
             view.x,
@@ -84,7 +93,31 @@ class Renderer:
         shapes = view.shapes
         if shapes is not None and len(shapes):
             self._draw_shapes(np.ascontiguousarray(shapes, np.float32), len(shapes))
+        if self.has_legend:
+            self._draw_legend()
         return self.image
+
+    def legend(self):
+        """What the colours mean: 'speed 0 to 2.43 m/s' (the last draw's range; the palette
+        runs from deep blue at the low end to white at the high end, clamped outside)."""
+        low, high = self.scale_range
+        return f"{self.colouring} {low:.4g} to {high:.4g} {UNITS[self.colouring]}"
+
+    def _legend_box(self):
+        """(x0, y0, x1, y1) of the colour bar in pixels, origin at the bottom left."""
+        x1 = self.width - LEGEND_MARGIN
+        y0, y1 = (int(f * self.height) for f in LEGEND_SPAN)
+        return x1 - LEGEND_WIDTH, y0, x1, y1
+
+    @ti.kernel
+    def _draw_legend(self):
+        """The colour bar, low at the bottom, framed in the walls' colour."""
+        x0, y0, x1, y1 = ti.static(self._legend_box())
+        for a, b in ti.ndrange((x0 - 1, x1 + 1), (y0 - 1, y1 + 1)):
+            colour = ti.Vector(WALL)
+            if x0 <= a < x1 and y0 <= b < y1:
+                colour = self._palette((b - y0 + 0.5) / (y1 - y0))
+            self.image[a, b] = colour
 
     @ti.kernel
     def _draw_shapes(self, shapes: ti.types.ndarray(), count: ti.i32):
@@ -112,11 +145,34 @@ class Renderer:
                     self.image[a, b] = colour
 
     def frame(self):
-        """The current frame as a (height, width, 3) uint8 array, top row first."""
+        """The current frame as a (height, width, 3) uint8 array, top row first, with the
+        colour bar's range and unit written beside it."""
         img = self.draw().to_numpy()
-        return np.flipud(
+        pixels = np.flipud(
             np.transpose(np.clip(img * 255.0 + 0.5, 0, 255).astype(np.uint8), (1, 0, 2))
         )
+        return self._label_legend(pixels) if self.has_legend else pixels
+
+    def _label_legend(self, pixels):
+        """The bar's high value at its top, its low value at its bottom and the quantity with
+        its unit above it, right-aligned to its left (Pillow's default font)."""
+        from PIL import Image, ImageDraw, ImageFont
+
+        picture = Image.fromarray(pixels)
+        draw, font = ImageDraw.Draw(picture), ImageFont.load_default()
+        x0, y0, _, y1 = self._legend_box()
+        low, high = self.scale_range
+        top, bottom = self.height - y1, self.height - y0  # rows from the top
+        ink = tuple(int(255 * c) for c in (0.85, 0.88, 0.92))
+        labels = (
+            (f"{high:.3g}", top),
+            (f"{low:.3g}", bottom),
+            (f"{self.colouring} ({UNITS[self.colouring]})", top - 14),
+        )
+        for text, row in labels:
+            width = draw.textlength(text, font=font)
+            draw.text((x0 - 4 - width, row - 5), text, fill=ink, font=font)
+        return np.asarray(picture)
 
     @ti.kernel
     def _splat(
