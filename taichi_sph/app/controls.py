@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import registry
+from ..boundary.moving import TILT_RAMP
 from ..boundary.sampling import DOMAIN_WALLS
 from ..config.errors import ConfigError, NoRoom, SimulationDiverged
 from ..io import export
@@ -42,8 +43,15 @@ KEY_MAP = (
 KEYS = {key: action for action, keys, _ in KEY_MAP for key in keys}
 # keys that act while held: the tilt of the scene's [[motion]] solids (a bucket)
 TILT_KEYS = {"[": 1, "]": -1}  # anticlockwise (tips it left), clockwise (right)
-HELD_KEYS = tuple(TILT_KEYS)
-HELD_HELP = (("[ / ]", "hold: tip the bucket left / right (scenes with a [[motion]])"),)
+# the right mouse button dragged over the scene turns the bucket after the pointer (GGUI's
+# ti.ui.RMB and ti.GUI.RMB are both this name)
+DRAG_BUTTON = "RMB"
+DRAG_DEADBAND = math.radians(2.0)  # a still bucket this close to the pointer's angle stays
+HELD_KEYS = (*TILT_KEYS, DRAG_BUTTON)
+HELD_HELP = (
+    ("[ / ]", "hold: tip the bucket left / right (scenes with a [[motion]])"),
+    ("right drag", "turn the bucket after the mouse (scenes with a [[motion]])"),
+)
 KEY_LABELS = {"lmb": "mouse click", "up": "Up", "down": "Down", "escape": "Escape"}
 
 DROP_RADIUS = 6.0  # spacings: about 110 particles
@@ -79,6 +87,9 @@ class Controller:
         self.cursor = (0.5, 0.5)
         self.message = ""
         self.tilting = 0
+        # a right-button drag: (pointer angle, bucket angle) where it began, (bucket angle,
+        # simulated time) of the last frame
+        self.drag = None
 
     def say(self, line):
         """Print one line now and keep it for the screen."""
@@ -95,15 +106,56 @@ class Controller:
         getattr(self, action)()
         return True
 
-    def hold(self, keys):
-        """The keys held down now: [ or ] tips the scene's moving solids while held (one line
-        when the tilt starts or stops; nothing in a scene without a [[motion]])."""
-        direction = int(np.sign(sum(TILT_KEYS[k] for k in keys if k in TILT_KEYS)))
-        if direction == self.tilting or not self.sim.scene.motions:
+    def hold(self, keys, cursor=None):
+        """The keys held down now: [ or ] tips the scene's moving solids while held; the
+        right mouse button held over the scene turns them after the pointer (`_follow`). One
+        line when the tilt starts or stops; nothing in a scene without a [[motion]]."""
+        if not self.sim.scene.motions:
+            return
+        if cursor is not None:
+            self.cursor = cursor
+        if DRAG_BUTTON in keys:
+            direction = self._follow()
+        else:
+            self.drag = None
+            direction = int(np.sign(sum(TILT_KEYS[k] for k in keys if k in TILT_KEYS)))
+        if direction == self.tilting:
             return
         self.tilting = direction
         self.sim.tilt(direction)
         self.say({1: "tilt: left", -1: "tilt: right", 0: "tilt: stopped"}[direction])
+
+    def _follow(self):
+        """The tilt direction that brings the first [[motion]] group's angle to where the
+        drag puts it: its angle when the button went down plus the pointer's turn since then
+        about the group's pivots' midpoint (within the motion's limits). The keys' turn
+        ramps down over TILT_RAMP, so it stops where the group would come to rest, turning
+        as it is now, on the pointer's angle, and starts again only where that rest is
+        DRAG_DEADBAND off it; 0 off the scene."""
+        point = self.renderer.domain_point(self.cursor)
+        motion = self.sim.scene.motions[0]
+        angle, now = self._group_angle(), self.sim.time
+        if point is None:
+            return 0
+        centre = np.mean([motion.pivot, motion.pivot_clockwise or motion.pivot], axis=0)
+        pointer = math.atan2(point[1] - centre[1], point[0] - centre[0])
+        if self.drag is None:
+            self.drag = (pointer, angle, angle, now)
+            return 0
+        start_pointer, start_angle, last_angle, last_time = self.drag
+        self.drag = (start_pointer, start_angle, angle, now)
+        turning = (angle - last_angle) / (now - last_time) if now > last_time else 0.0
+        rest = angle + turning * abs(turning) * TILT_RAMP / (2.0 * motion.key_rate)
+        turn = math.remainder(pointer - start_pointer, 2.0 * math.pi)
+        error = min(max(start_angle + turn, motion.limits[0]), motion.limits[1]) - rest
+        if self.tilting != 0:
+            return self.tilting if error * self.tilting > 0.0 else 0
+        return int(np.sign(error)) if abs(error) > DRAG_DEADBAND else 0
+
+    def _group_angle(self):
+        """The first moving solid's angle now (its group's: the scene's solids start level)."""
+        solids = [row for row in self.sim.shapes() if row[6] < 0.5]
+        return float(solids[0][3]) if solids else 0.0
 
     # --- time -------------------------------------------------------------------------
     def advance(self, steps):
@@ -331,8 +383,8 @@ class Controller:
             f"dt = {sim.dt:.2e} s ({sim.binding_limit or 'no'} limit)",
             load_line(sim.wall_forces()),
             f"{self.param} = {sim.params[self.param]:g}",
-            f"colour: {self.renderer.legend()}",
             ", ".join(state),
+            f"colour: {self.renderer.legend()}",
             *textwrap.wrap(self.message, LINE_WIDTH),
         ]
 

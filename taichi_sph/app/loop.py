@@ -155,7 +155,7 @@ def run(sim, renderer, title, window=None, size=None):
             started = time.perf_counter()
             for key in window.keys():
                 controller.press(key, window.cursor())
-            controller.hold(window.held(HELD_KEYS))
+            controller.hold(window.held(HELD_KEYS), window.cursor())
             stepping = time.perf_counter()
             if pipelined:
                 seconds = min(stepping - sim.requested_at, Pacer.LONGEST_FRAME)

@@ -296,3 +296,43 @@ def test_the_panel_shows_the_load_on_the_walls_and_solids(controller):
     assert 0.1 * weight < float(load.split()[3]) < 3.0 * weight  # one step's: 0.3-2.3 x
     bucket = {"floor": (0.0, -10.0), "left wall": (0.0, 0.0), "solid 1": (1.0, -1360.4)}
     assert load_line(bucket) == "load on solids 1360 N/m, walls 10"
+
+
+def test_a_right_drag_turns_the_bucket_after_the_pointer(ti_cpu, tmp_path, capsys):
+    """Pressed at a point up and right of the bucket and dragged 20 degrees clockwise about
+    its pivots' midpoint, the bucket turns clockwise at its key rate and stops near -20
+    degrees (it eases out over TILT_RAMP); let go, it stays."""
+    import math
+
+    import numpy as np
+
+    from taichi_sph import Simulation
+    from taichi_sph.io.render import Renderer
+
+    sim = Simulation.from_scene("bucket", particles=200)
+    renderer = Renderer(sim, (400, 300))
+    controller = Controller(sim, renderer, folder=tmp_path)
+    centre = np.array([0.8, 0.05])  # the bucket's pivots' midpoint
+
+    def cursor(degrees):
+        a = math.radians(degrees)
+        x, y = centre + 0.5 * np.array([math.cos(a), math.sin(a)])
+        return tuple(
+            (np.array([x, y]) * renderer.scale + renderer.offset.to_numpy())
+            / [renderer.width, renderer.height]
+        )
+
+    controller.hold({"RMB"}, cursor(60.0))
+    for _ in range(40):
+        controller.hold({"RMB"}, cursor(40.0))
+        sim.advance(0.05)
+    angle = math.degrees(sim.shapes()[0][3])
+    assert angle == pytest.approx(-20.0, abs=2.5)
+    assert [line for line in lines(capsys) if line.startswith("tilt")] == [
+        "tilt: right",
+        "tilt: stopped",
+    ]
+    controller.hold(set(), cursor(40.0))
+    sim.advance(0.3)
+    assert math.degrees(sim.shapes()[0][3]) == pytest.approx(angle, abs=1.0)
+    assert controller.drag is None
