@@ -28,6 +28,7 @@ KEY_MAP = (
     ("toggle_stream", ("s",), "start / stop a stream from above"),
     ("drop", ("d", "lmb"), "drop water at the mouse"),
     ("drop_box", ("b",), "drop a box at the mouse (it floats)"),
+    ("toggle_sink", ("x",), "put a drain at the mouse / take it away"),
     ("toggle_pause", ("space",), "pause / resume"),
     ("step_once", ("n",), "one time step (pauses)"),
     ("reset", ("r",), "reset the scene"),
@@ -157,6 +158,22 @@ class Controller:
         solids = [row for row in self.sim.shapes() if row[6] < 0.5]
         return float(solids[0][3]) if solids else 0.0
 
+    def toggle_sink(self):
+        """A drain at the mouse that takes out the water reaching it (Simulation.set_sink),
+        or, where there is one, none."""
+        if self.sim.sink() is not None:
+            self.sim.set_sink(None)
+            self.renderer.sink = None
+            self.say(f"drain: off ({self.sim.drained} particles taken out)")
+            return
+        point = self.renderer.domain_point(self.cursor)
+        if point is None:
+            self.say("drain: point at the scene")
+            return
+        self.sim.set_sink(point)
+        self.renderer.sink = self.sim.sink()
+        self.say(f"drain: on at ({point[0]:.2f}, {point[1]:.2f}) m")
+
     # --- time -------------------------------------------------------------------------
     def advance(self, steps):
         """Take `steps` time steps unless paused; returns the simulated seconds taken."""
@@ -250,6 +267,7 @@ class Controller:
 
     def reset(self):
         self.sim.reset()
+        self.renderer.sink = None  # reset takes the drain away too
         self.paused, self.diverged = False, None
         self.next_capture = 0.0
         self.say("reset")

@@ -26,10 +26,11 @@ from ..config import errors, runtime
 from ..config.errors import ConfigError, NoRoom, SimulationDiverged, SPHError
 from ..simulation import ParticleView
 from ..simulation.pouring import check_box_room, free_points
+from ..simulation.simulation import SINK_RADIUS
 
 # what an advance reports back, besides the particles (Simulation's own attributes)
 FIELDS = ("x", "v", "rho", "p")  # the particles' arrays in the shared block, in its order
-MIRRORED = ("time", "steps", "dt", "binding_limit", "particle_count", "max_speed")
+MIRRORED = ("time", "steps", "dt", "binding_limit", "particle_count", "max_speed", "drained")
 STARTUP_SECONDS = 600.0  # the worker builds its Simulation (compiles) before it answers
 
 
@@ -173,6 +174,7 @@ class RemoteSimulation:
         self._added = []  # positions added since the last snapshot (the worker's next one has them)
         self.requested_at = -float("inf")  # perf_counter() up to which advances cover wall time
         self._boxes_owed = 0  # drop_box calls the worker has not answered yet
+        self._sink = None  # set_sink's drain, as sent
         self._apply(facts)
         self._upload()
 
@@ -307,11 +309,23 @@ class RemoteSimulation:
         return free_points(points, x, self.scene, self.spacing, clearance, self._shapes)
 
     def reset(self):
-        self._added = []
+        self._added, self._sink = [], None
         self._post("reset")
 
     def tilt(self, direction):
         self._post("tilt", int(direction))
+
+    def set_sink(self, centre, radius=None):
+        """As Simulation.set_sink, remembered here for drawing and sent without waiting."""
+        if centre is None:
+            self._sink = None
+        else:
+            reach = SINK_RADIUS * self.spacing if radius is None else float(radius)
+            self._sink = (np.asarray(centre, np.float64).reshape(2), reach)
+        self._post("set_sink", None if centre is None else tuple(map(float, centre)), radius)
+
+    def sink(self):
+        return self._sink
 
     def drop_box(self, centre):
         """As Simulation.drop_box, checked here from the last snapshot (its spare boxes less

@@ -59,6 +59,28 @@ class FluidParticles:
         self.count = 0
         self.next_id = 0
 
+    def remove(self, keep):
+        """Take out the live particles where `keep` (a mask over the first `count`, in their
+        order now) is False, the others closing up in order with their positions, velocities,
+        ids, densities, pressures and carried fields as the last step left them; returns how
+        many went. The ids of the rest stay theirs."""
+        kept = np.flatnonzero(np.asarray(keep, bool)[: self.count]).astype(np.int32)
+        gone = self.count - len(kept)
+        if gone:
+            fields = (self.x_next, self.v_next, self.id_next, self.rho, self.p)
+            self._close_up(kept, len(kept), (*fields, *(nxt for _, nxt in self.carried)))
+            self.count = len(kept)
+        return gone
+
+    @ti.kernel
+    def _close_up(self, kept: ti.types.ndarray(), m: ti.i32, fields: ti.template()):
+        # in order, one at a time: kept[k] >= k, so no slot is read after it is written
+        ti.loop_config(serialize=True)
+        for k in range(m):
+            i = kept[k]
+            for field in ti.static(fields):
+                field[k] = field[i]
+
     @ti.kernel
     def _write(
         self,

@@ -46,6 +46,7 @@ class Renderer:
         self.background.from_numpy(self._background(sim.scene))
         self.colouring = "speed"
         self.scale_range = (0.0, 1.0)  # the colouring's (low, high) of the last draw
+        self.sink = None  # (centre (2,) m, radius m) of a drain to draw, or None
 
     def _background(self, scene):
         """Dark backdrop with the domain outlined and the static solids filled (built once,
@@ -93,9 +94,25 @@ class Renderer:
         shapes = view.shapes
         if shapes is not None and len(shapes):
             self._draw_shapes(np.ascontiguousarray(shapes, np.float32), len(shapes))
+        if self.sink is not None:
+            centre, reach = self.sink
+            self._draw_ring(float(centre[0]), float(centre[1]), float(reach))
         if self.has_legend:
             self._draw_legend()
         return self.image
+
+    @ti.kernel
+    def _draw_ring(self, cx: ti.f32, cy: ti.f32, reach: ti.f32):
+        """A drain: a ring two pixels wide at its reach, in the walls' colour."""
+        centre = ti.Vector([cx, cy]) * self.scale + self.offset
+        r = reach * self.scale
+        lo = ti.max(ti.cast(ti.floor(centre - r - 2.0), ti.i32), 0)
+        hi = ti.min(ti.cast(ti.ceil(centre + r + 2.0), ti.i32),
+                    ti.Vector([self.width - 1, self.height - 1]))  # fmt: skip
+        for a, b in ti.ndrange((lo[0], hi[0] + 1), (lo[1], hi[1] + 1)):
+            d = (ti.Vector([a, b]) + 0.5 - centre).norm()
+            if ti.abs(d - r) <= 1.0 and a >= self.panel_width:
+                self.image[a, b] = ti.Vector(WALL)
 
     def legend(self):
         """What the colours mean: 'speed 0 to 2.43 m/s' (the last draw's range; the palette

@@ -31,6 +31,7 @@ from .pouring import JET_SPEED, Pouring, check_box_room, free_points
 
 # Steps per launch at most, so that Ctrl-C and the window get their turn.
 BATCH_STEPS = 2000
+SINK_RADIUS = 4.0  # spacings: a drain's reach (set_sink)
 
 
 @dataclass(frozen=True)
@@ -123,6 +124,7 @@ class Simulation:
         self.max_acceleration = abs(self.params["gravity"])
         self._context.stats.restart(self.max_speed, self.max_acceleration)
         self._pouring = Pouring(self.scene, self.spacing)
+        self._sink, self.drained = None, 0  # set_sink's drain, and the particles it took
         self._warned_fixed_step = False
         self._solver.activate()
         self._solver.start(start.start_x, self.params)
@@ -257,6 +259,7 @@ class Simulation:
             taken = self._batch(int(min(left, BATCH_STEPS)), stop - self.time)
             left -= taken
             self._emit()
+            self._drain()
             if taken == 0:  # the rest is below a sliver of a step
                 break
         return self.time - start
@@ -339,6 +342,37 @@ class Simulation:
             if self.add_particles(free, self._pouring.nozzle.velocity) < len(free):
                 self._pouring.choice = False  # capacity is full
                 break
+
+    def set_sink(self, centre, radius=None):
+        """A drain at `centre` (m): after each batch of steps the water within `radius` (m;
+        SINK_RADIUS spacings by default) of it is taken out, so the count falls and the
+        capacity frees up for the stream; None takes it away (so does `reset`)."""
+        if centre is None:
+            self._sink = None
+            return
+        reach = SINK_RADIUS * self.spacing if radius is None else float(radius)
+        centre = np.asarray(centre, np.float64).reshape(2)
+        if not (math.isfinite(reach) and reach > 0.0 and np.isfinite(centre).all()):
+            raise ConfigError(f"sink: centre {tuple(centre)} and radius {reach:g} must be finite, "
+                              "the radius above 0")  # fmt: skip
+        self._sink = (centre, reach)
+
+    def sink(self):
+        """(centre (2,) m, radius m) of the drain, or None."""
+        return self._sink
+
+    def _drain(self):
+        """The sink takes out the water within its reach; returns how many went."""
+        if self._sink is None:
+            return 0
+        fluid = self._context.fluid
+        centre, reach = self._sink
+        x = fluid.x_next.to_numpy()[: fluid.count]
+        gone = fluid.remove(np.hypot(*(x - centre).T) >= reach)
+        if gone:
+            self._context.stats.invalidate_lists()  # the indices moved
+            self.drained += gone
+        return gone
 
     # --- reading --------------------------------------------------------------------------
     @property

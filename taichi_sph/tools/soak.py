@@ -6,8 +6,9 @@ surface-tension model switch every simulated second, a drop every half second at
 random place over the water's box, every three seconds a parameter raised, then lowered
 again, the next one each time, and in a scene with a [[motion]] (the bucket) every four
 seconds the bucket tipped right for a second and, half a second later, back for a second
-with the held ] and [, and every five seconds from the first a box dropped with b from above
-the water (one of the window's three spare boxes, where it fits).
+with the held ] and [, every five seconds from the first a box dropped with b from above
+the water (one of the window's three spare boxes, where it fits), and every six seconds from
+0.75 s a drain put with x on a particle picked at random, for a second and a half.
 After every frame no particle may be outside the domain or inside a wall, a moving one
 included; a SimulationDiverged (the window would pause on it) fails the run.
 """
@@ -41,6 +42,7 @@ class SoakReport:
     tunes: int
     tilts: int
     boxes: int
+    drained: int
     leaked: int
     diverged: str | None
     wall: float
@@ -57,7 +59,8 @@ class SoakReport:
             f"soak {self.solver}: {self.seconds:.1f} s simulated in {self.wall:.1f} s wall, "
             f"{self.steps} steps, "
             f"{self.particles} particles, {self.drops} drops, {self.switches} model switches, "
-            f"{self.tunes} parameter changes, {self.tilts} tilts, {self.boxes} boxes dropped: "
+            f"{self.tunes} parameter changes, {self.tilts} tilts, {self.boxes} boxes dropped, "
+            f"{self.drained} particles drained: "
             f"{verdict}"
         )
 
@@ -113,10 +116,23 @@ def run(solver=None, seconds=60.0, seed=1, scene="bucket", particles=None, quiet
         counts["tunes"],
         counts["tilts"],
         counts["boxes"],
+        sim.drained,
         worst_leak,
         failure,
         time.perf_counter() - started,
     )
+
+
+def _random_particle(controller, rng):
+    """Where a particle picked at random is now (m)."""
+    x = controller.sim.state()["x"]
+    return x[rng.integers(len(x))]
+
+
+def _at(renderer, point):
+    """The window fractions of a point in the scene (m): Renderer.domain_point's inverse."""
+    pixel = np.asarray(point) * renderer.scale + renderer.offset.to_numpy()
+    return tuple(pixel / (renderer.width, renderer.height))
 
 
 def _act(controller, rng, before, now, counts):
@@ -142,6 +158,8 @@ def _act(controller, rng, before, now, counts):
         bodies = len(controller.sim.bodies())
         controller.press("b", cursor=(rng.uniform(0.1, 0.3), rng.uniform(0.75, 0.9)))  # off the jet
         counts["boxes"] += len(controller.sim.bodies()) - bodies
+    if due(6.0, 0.75) or due(6.0, 2.25):  # a drain on at a random particle, off 1.5 s later
+        controller.press("x", cursor=_at(controller.renderer, _random_particle(controller, rng)))
     if controller.sim.scene.motions:  # tip right for a second, then back, every 4 s
         phase = now % 4.0
         held = {"]"} if phase < 1.0 else ({"["} if 1.5 <= phase < 2.5 else set())

@@ -47,7 +47,7 @@ def test_every_key_prints_exactly_one_line(controller, capsys):
 
 
 def test_unbound_key_does_nothing(controller, capsys):
-    assert controller.press("Shift") is False and controller.press("x") is False
+    assert controller.press("Shift") is False and controller.press("z") is False
     assert lines(capsys) == []
 
 
@@ -123,6 +123,24 @@ def test_b_drops_a_box_where_it_fits_and_r_takes_it_out(controller, capsys):
     assert lines(capsys)[-1].startswith("box: no box left to drop")
     controller.press("r")
     assert sim.bodies() == [] and sim.spare_boxes()[0] == 1 and "body 1" not in sim.wall_forces()
+
+
+def test_x_puts_a_drain_at_the_mouse_that_takes_the_water_out(controller, capsys):
+    """Over the dam break's column: the drain takes the water within its reach after each
+    batch, drawn as a ring; x again takes it away and says how much it took; off the scene
+    it says where to point."""
+    sim, renderer = controller.sim, controller.renderer
+    count = sim.particle_count
+    controller.press("x", cursor=(0.15, 0.5))
+    assert lines(capsys) == ["drain: on at (0.15, 0.30) m"]
+    assert renderer.sink is not None and sim.sink()[1] == pytest.approx(4 * sim.spacing)
+    controller.advance(5)
+    assert sim.drained > 0 and sim.particle_count == count - sim.drained
+    controller.press("x")
+    assert lines(capsys) == [f"drain: off ({sim.drained} particles taken out)"]
+    assert sim.sink() is None and renderer.sink is None
+    controller.press("x", cursor=(1.2, 0.5))  # past the domain's right edge
+    assert lines(capsys) == ["drain: point at the scene"] and sim.sink() is None
 
 
 def test_drops_stop_at_the_capacity_and_say_so(controller, capsys):

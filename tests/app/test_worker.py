@@ -67,6 +67,21 @@ def test_commands_reach_the_worker_and_bad_ones_are_refused_at_once(remote):
     remote.set_param("viscosity", 1e-3)
 
 
+def test_a_drain_reaches_the_worker_and_its_count_comes_back(remote):
+    """set_sink is remembered here at once (drawn from it) and taken out there after each
+    batch; the count and the drained total come back with the next snapshot."""
+    remote.reset()
+    remote.coefficients()
+    count = remote.particle_count
+    remote.set_sink((0.1, 0.1), radius=0.08)  # in the dam break's column
+    assert remote.sink()[1] == 0.08
+    remote.advance(1 / 30)
+    remote.coefficients()
+    assert remote.drained > 0 and remote.particle_count == count - remote.drained
+    remote.reset()
+    assert remote.sink() is None
+
+
 def test_a_divergence_in_the_worker_reaches_the_window(remote):
     remote.reset()
     remote.set_param("time_step", 0.02)  # far above the acoustic limit
