@@ -34,6 +34,7 @@ def test_layout_parameters_are_marked_and_refused_live(ti_cpu):
     assert set(PARAMETERS.layout_names()) == {
         "particles", "capacity", "spare_boxes", "packing", "support_factor", "rest_density",
         "cohesion_range",  # Becker's: it sizes the cohesion's own lists
+        "akinci_range",  # Akinci's: it sizes its grid scan
     }  # fmt: skip
     sim = Simulation.from_scene("drop", particles=100)
     with pytest.raises(ConfigError, match="support_factor changes the particle layout"):
