@@ -81,6 +81,10 @@ class SurfaceTension_Akinci2013(SurfaceTension):
         )
     }
     particle_term = has_passes = True
+    # Twice the base's: measured (base.py) the drop held at 100 x sigma up to 4, and at 1 its
+    # mode-2 period moved from +7.7 to +3.4 % (625) and -12.1 to +1.3 % (2,500), roundness
+    # 0.968; headless the drop runs 0.9 x real time instead of 0.6
+    CAPILLARY = 1.0
 
     def __init__(self, context):
         super().__init__(context, "gamma", "cohesion")

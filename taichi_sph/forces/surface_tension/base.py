@@ -15,10 +15,13 @@ from ..base import Force
 class SurfaceTension(Force):
     limit_name = "capillary"
     # The capillary limit's fraction of Brackbill's bound sqrt(rho h^3 / (2 pi sigma)), h the
-    # smoothing length. Measured on the square drop with DFSPH (1 s; the 625-particle drop):
-    # at 0.25 Becker ran 0.34 and Brackbill 0.59 times real time (roundness 0.981, 0.961); at
-    # 0.5, 0.57 and 1.35 times (0.966, 0.975), and both held at 100 x sigma; at 1.0 Brackbill
-    # fell to 0.946. So 0.5: half the stability edge Brackbill's roundness shows.
+    # smoothing length; each model sets its own. Measured on the square drop with DFSPH (625
+    # particles, 1 s; 0.5 s at 100 x sigma), stop 27: at 0.5, 1, 2 and 4 every model held at
+    # 100 x sigma (none beyond 1.5 R, roundness 0.94-0.98), so 4 is stable and 1 keeps a margin
+    # of 4; at water's sigma from 1 up the viscous limit binds (1,251 steps a second against
+    # 1,892 at 0.5). Stop 24 had Brackbill's roundness at 0.946 at 1; now 0.974. 0.5 here
+    # (Becker): at 1 its mode-2 decay at 2,500 particles rose from 1.2 to 1.8 times the
+    # viscous rate (a larger step damps more), past the 1.5 the issue allows.
     CAPILLARY = 0.5
 
     def __init__(self, context, *coefficients):

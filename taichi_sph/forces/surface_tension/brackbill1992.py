@@ -72,6 +72,10 @@ class SurfaceTension_Brackbill1992(SurfaceTension):
         ),
     }
     particle_term = has_passes = True
+    # Twice the base's: measured (base.py) the drop held at 100 x sigma up to 4, and at 1 its
+    # mode-2 period moved from +2.2 to +2.9 % (625) and +10.3 to +11.1 % (2,500), its
+    # roundness 0.974; headless the drop runs 2.2 x real time instead of 1.6
+    CAPILLARY = 1.0
 
     def __init__(self, context, curvature="csf"):
         super().__init__(context, "normal_threshold", "surface_viscosity")
