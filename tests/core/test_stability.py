@@ -5,8 +5,9 @@ import numpy as np
 import pytest
 from conftest import solvers
 
-from taichi_sph import Simulation, SimulationDiverged
+from taichi_sph import Simulation, SimulationDiverged, registry
 from taichi_sph.config.scene import Scene
+from taichi_sph.forces.surface_tension.base import SurfaceTension
 
 DROP = {
     "domain": {"size": [0.1, 0.1], "walls": False},
@@ -65,7 +66,10 @@ def test_surface_tension_from_zero_to_a_thousand_times(ti_cpu, model, scale, sol
         assert sim.max_speed < 10.0  # finite, and slower than sound
     if scale == 1000.0 and err is None:  # the capillary limit takes over the time step
         limits = sim.time_step_limits()  # (with WCSPH it meets the acoustic one there)
-        assert limits["capillary"] <= 1.2 * min(limits.values())
+        # at the base's factor; a model with a longer one of its own (Brackbill's 1 against
+        # 0.5) leaves WCSPH's acoustic limit binding
+        own = registry.SURFACE_TENSION[model].method.CAPILLARY / SurfaceTension.CAPILLARY
+        assert limits["capillary"] <= 1.2 * own * min(limits.values())
 
 
 @pytest.mark.parametrize("solver", solvers())

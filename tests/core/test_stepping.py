@@ -70,7 +70,7 @@ def test_lists_are_rebuilt_before_anyone_outruns_the_skin(ti_cpu, solver):
     [
         ({}, "acoustic", 0.01),
         ({"viscosity": 1.0}, "viscous", 0.01),
-        ({"sigma": 500.0, "surface_tension": "brackbill", "sound_speed": 5.0}, "capillary", 0.0),
+        ({"sigma": 1000.0, "surface_tension": "brackbill", "sound_speed": 3.0}, "capillary", 0.0),
         ({"time_step_factor": 0.5}, "acoustic", 0.01),
     ],
 )
