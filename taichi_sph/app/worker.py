@@ -26,7 +26,7 @@ from ..config import errors, runtime
 from ..config.errors import ConfigError, NoRoom, SimulationDiverged, SPHError
 from ..simulation import ParticleView
 from ..simulation.pouring import check_box_room, free_points
-from ..simulation.simulation import SINK_RADIUS
+from ..simulation.simulation import sink_reach
 
 # what an advance reports back, besides the particles (Simulation's own attributes)
 FIELDS = ("x", "v", "rho", "p")  # the particles' arrays in the shared block, in its order
@@ -320,7 +320,7 @@ class RemoteSimulation:
         if centre is None:
             self._sink = None
         else:
-            reach = SINK_RADIUS * self.spacing if radius is None else float(radius)
+            reach = sink_reach(self.spacing, radius)
             self._sink = (np.asarray(centre, np.float64).reshape(2), reach)
         self._post("set_sink", None if centre is None else tuple(map(float, centre)), radius)
 

@@ -76,6 +76,12 @@ class Renderer:
         w, h = self.sim.scene.domain
         return (x, y) if px >= self.panel_width and 0.0 <= x <= w and 0.0 <= y <= h else None
 
+    def window_point(self, point):
+        """Metres in the scene's domain -> window fractions (origin bottom left):
+        `domain_point`'s inverse."""
+        pixel = np.asarray(point, np.float64) * self.scale + self.offset.to_numpy()
+        return tuple(pixel / (self.width, self.height))
+
     def draw(self):
         """Fill `image` with the current frame."""
         view = self.sim.view()

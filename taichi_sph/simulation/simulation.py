@@ -34,6 +34,11 @@ BATCH_STEPS = 2000
 SINK_RADIUS = 4.0  # spacings: a drain's reach (set_sink)
 
 
+def sink_reach(spacing, radius=None):
+    """A drain's reach in m: `radius`, or SINK_RADIUS spacings where it is None."""
+    return SINK_RADIUS * spacing if radius is None else float(radius)
+
+
 @dataclass(frozen=True)
 class ParticleView:
     """What drawing reads, and must not write: the live fluid particles' fields as the last
@@ -350,7 +355,7 @@ class Simulation:
         if centre is None:
             self._sink = None
             return
-        reach = SINK_RADIUS * self.spacing if radius is None else float(radius)
+        reach = sink_reach(self.spacing, radius)
         centre = np.asarray(centre, np.float64).reshape(2)
         if not (math.isfinite(reach) and reach > 0.0 and np.isfinite(centre).all()):
             raise ConfigError(f"sink: centre {tuple(centre)} and radius {reach:g} must be finite, "

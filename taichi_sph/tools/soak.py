@@ -129,12 +129,6 @@ def _random_particle(controller, rng):
     return x[rng.integers(len(x))]
 
 
-def _at(renderer, point):
-    """The window fractions of a point in the scene (m): Renderer.domain_point's inverse."""
-    pixel = np.asarray(point) * renderer.scale + renderer.offset.to_numpy()
-    return tuple(pixel / (renderer.width, renderer.height))
-
-
 def _act(controller, rng, before, now, counts):
     """The keys due between simulated times `before` and `now`."""
 
@@ -159,7 +153,8 @@ def _act(controller, rng, before, now, counts):
         controller.press("b", cursor=(rng.uniform(0.1, 0.3), rng.uniform(0.75, 0.9)))  # off the jet
         counts["boxes"] += len(controller.sim.bodies()) - bodies
     if due(6.0, 0.75) or due(6.0, 2.25):  # a drain on at a random particle, off 1.5 s later
-        controller.press("x", cursor=_at(controller.renderer, _random_particle(controller, rng)))
+        point = _random_particle(controller, rng)
+        controller.press("x", cursor=controller.renderer.window_point(point))
     if controller.sim.scene.motions:  # tip right for a second, then back, every 4 s
         phase = now % 4.0
         held = {"]"} if phase < 1.0 else ({"["} if 1.5 <= phase < 2.5 else set())

@@ -334,11 +334,7 @@ def test_a_right_drag_turns_the_bucket_after_the_pointer(ti_cpu, tmp_path, capsy
 
     def cursor(degrees):
         a = math.radians(degrees)
-        x, y = centre + 0.5 * np.array([math.cos(a), math.sin(a)])
-        return tuple(
-            (np.array([x, y]) * renderer.scale + renderer.offset.to_numpy())
-            / [renderer.width, renderer.height]
-        )
+        return renderer.window_point(centre + 0.5 * np.array([math.cos(a), math.sin(a)]))
 
     controller.hold({"RMB"}, cursor(60.0))
     for _ in range(40):
