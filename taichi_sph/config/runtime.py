@@ -23,6 +23,17 @@ CHOICES = ("auto", *ARCHES)
 SOFTWARE_VULKAN = ("lvp", "lavapipe", "llvmpipe", "swiftshader")
 ICD_FOLDERS = ("/usr/share/vulkan/icd.d", "/etc/vulkan/icd.d", "/usr/local/share/vulkan/icd.d")
 _state = {"requested": None}
+# Taichi's kernel cache cleans itself once it passes 100 MB (its default), least recently
+# used first, as each process exits; past that size a scene compiled again on every start
+# (measured: the drop's window took 27-30 s to its first steps on each of two starts with a
+# 141 MB cache, 3.4 s once under the cap). The project's variants fit well inside 1 GiB.
+KERNEL_CACHE_BYTES = 1 << 30
+# On the CPU: Taichi's opt_level 0 skips one IR pass (`cse_offloaded_tasks`, common
+# subexpressions across a kernel's offloaded loops, in compile_to_offloads), which is half
+# of a cold compile here (headless bucket, empty cache: 19.4 s -> 10.3 s) at no cost to the
+# steps (the same wall time per simulated second, 1,500 and 22,000 particles). On a GPU
+# backend it also gates Vulkan's subgroup reductions, so there it stays at Taichi's 1.
+CPU_OPT_LEVEL = 0
 
 
 def hardware_vulkan_drivers():
@@ -72,11 +83,8 @@ def init(arch=None):
         name = arch or "cpu"
         if name not in CHOICES:
             raise ConfigError(f"unknown arch '{name}': choose one of {', '.join(CHOICES)}")
-        ti.init(
-            arch=ARCHES[automatic_arch() if name == "auto" else name],
-            default_fp=ti.f32,
-            log_level=ti.WARN,
-        )
+        chosen = ARCHES[automatic_arch() if name == "auto" else name]
+        ti.init(arch=chosen, default_fp=ti.f32, log_level=ti.WARN, **_compile_options(chosen))
         _state["requested"] = name
     elif arch is not None and arch != _state["requested"]:
         raise ConfigError(
@@ -84,6 +92,15 @@ def init(arch=None):
             f"cannot switch to '{arch}'"
         )
     return running_arch()
+
+
+def _compile_options(arch):
+    """ti.init's kernel-cache and optimisation settings (above), each one left to Taichi
+    where the user has set its TI_ variable (a ti.init argument would override it)."""
+    options = {"offline_cache_max_size_of_files": KERNEL_CACHE_BYTES}
+    if arch == ti.cpu:
+        options["opt_level"] = CPU_OPT_LEVEL
+    return {key: value for key, value in options.items() if f"TI_{key.upper()}" not in os.environ}
 
 
 def running_arch():
