@@ -28,12 +28,11 @@ _state = {"requested": None}
 # (measured: the drop's window took 27-30 s to its first steps on each of two starts with a
 # 141 MB cache, 3.4 s once under the cap). The project's variants fit well inside 1 GiB.
 KERNEL_CACHE_BYTES = 1 << 30
-# On the CPU: Taichi's opt_level 0 skips one IR pass (`cse_offloaded_tasks`, common
-# subexpressions across a kernel's offloaded loops, in compile_to_offloads), which is half
-# of a cold compile here (headless bucket, empty cache: 19.4 s -> 10.3 s) at no cost to the
-# steps (the same wall time per simulated second, 1,500 and 22,000 particles). On a GPU
-# backend it also gates Vulkan's subgroup reductions, so there it stays at Taichi's 1.
-CPU_OPT_LEVEL = 0
+# Tried for a faster first compile, not used (Taichi 1.7.4, the CPU): opt_level 0 halves a
+# cold compile (headless bucket 19.4 -> 10.3 s) but, with the advanced optimisations on, the
+# density solve's convergence measure reads 0 and every step stops after 2 iterations
+# (tests/pressure/test_dfsph.py catches it); advanced_optimization off (what the tests compile
+# with) halves it too but the steps run 10-20 % slower at 1,500 and 22,000 particles.
 
 
 def hardware_vulkan_drivers():
@@ -98,8 +97,6 @@ def _compile_options(arch):
     """ti.init's kernel-cache and optimisation settings (above), each one left to Taichi
     where the user has set its TI_ variable (a ti.init argument would override it)."""
     options = {"offline_cache_max_size_of_files": KERNEL_CACHE_BYTES}
-    if arch == ti.cpu:
-        options["opt_level"] = CPU_OPT_LEVEL
     return {key: value for key, value in options.items() if f"TI_{key.upper()}" not in os.environ}
 
 

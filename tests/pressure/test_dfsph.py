@@ -3,9 +3,13 @@ milliseconds, the dam break runs like WCSPH's, a tall column starts without expl
 solve that cannot converge stops with its cause, and the two launch paths agree. What every
 solver must do is tests/test_contract.py's."""
 
+import os
+import subprocess
+import sys
+
 import numpy as np
 import pytest
-from conftest import serial_and_parallel_states
+from conftest import ROOT, serial_and_parallel_states
 
 from taichi_sph import Simulation, SimulationDiverged
 from taichi_sph.config.scene import Scene
@@ -55,6 +59,23 @@ def test_tank_at_rest_is_hydrostatic_and_incompressible(ti_cpu):
         sim.binding_limit in ("CFL", "body force") and sim.dt > 2e-3
     )  # steps of ms, not the acoustic 50 us
     assert sim.status()["iterations"] >= 2 and sim.status()["density_error"] <= 0.001
+
+
+def test_the_solve_converges_as_users_compile_it(tmp_path):
+    """The suite compiles with Taichi's advanced optimisations off (conftest.py); a user's run
+    has them on. In that build the column's first steps make the solve work: more than its
+    minimum of 2 iterations, to a density error inside (0, tolerance]. (Taichi's opt_level 0
+    with them on left the measure at 0, every step stopped after 2 iterations, and no test
+    compiled that way saw it.)"""
+    env = {k: v for k, v in os.environ.items() if k != "TI_ADVANCED_OPTIMIZATION"}
+    dump = tmp_path / "d.npz"
+    args = ["--headless", "--scene", "dam_break", "--particles", "800", "--duration", "0.1"]
+    command = [sys.executable, str(ROOT / "main.py"), *args, "--dump", str(dump), "--quiet"]
+    done = subprocess.run(command, env=env, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    run = np.load(dump)
+    assert run["iterations"].max() > 4  # measured: 14 in the first frame's last step
+    assert np.all((run["density_error"][1:] > 0) & (run["density_error"][1:] <= 0.001))
 
 
 def test_brackbill_square_drop_ends_round(ti_cpu):
