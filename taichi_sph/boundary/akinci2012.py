@@ -10,19 +10,27 @@ Departures from SPlisHSPlasH (and Akinci's eq. 10), which push with p~_i V_b gra
   With the factor 1 a uniform pressure pushes a particle next to a wall into it (the fluid's
   pairs push it by 2 p~ |sum_j V grad W_ij| against the wall's p~ |sum_b V_b grad W_ib|, the
   two sums equal on a full support), so the bottom row sinks towards the floor and carries the
-  column. The solve's diagonal is re-derived to match (`diagonal`).
+  column.
 - The mirrored pressure with its hydrostatic part, p~_b = p~_i + g (y_i - y_b) (as Adami et
   al. 2012's eq. 27 does for WCSPH's walls), not p~_b = p~_i: with a uniform mirror a particle
   by a side wall gets half the buoyancy of its neighbours, and the first column slid along
-  the wall at 0.06-0.13 m/s. The hydrostatic part does not depend on p~: it is a fixed term of
-  the density solve's pressure acceleration (`head`), not of the divergence solve's.
-`wall_pressure_factor` f scales the pair as (f p~_i + (f - 1) g (y_i - y_b)) V_b grad W_ib: 2
-is the above, 1 is SPlisHSPlasH's. Measured on a 0.4 m x 0.2 m tank at rest, 1 s settled then
-0.5 s averaged (docs/walls.md), at 1 cm and 6.3 mm, the pressure's RMS error (of rho0 g H) and
-the fastest particle: factor 1, 18.8 and 14.6 % (the floor rows +22 %), 0.031 and 0.020 m/s;
+  the wall at 0.06-0.13 m/s.
+- The mirror's hydrostatic part, which does not depend on p~, is a push fixed for the step
+  (`mirror_acceleration`, with the other forces in v*). Its p~ part is in the solve (its
+  diagonal re-derived to match), unless `wall_pressure_lag` > 0: then only the variational
+  share p~_i V_b grad W_ib (the wall pair in the constraint of i alone, the operator
+  symmetric) is in the solve and the rest, (f - 1) p~_lag, joins the fixed push from i's p~
+  smoothed over the lag. With the whole mirror in the solve the force is not the
+  constraint's gradient, and a 40-spacing-deep tank never came to rest (2.3 m/s); with a lag
+  of 0.1-0.5 s it sits still (0.02-0.06 m/s; 0 or 0.02 s rang at 0.7-3 m/s: a lagging push
+  feeds an oscillation) but the interior's pressure error is larger (docs/walls.md).
+`wall_pressure_factor` f scales the pair as (f p~ + (f - 1) g (y_i - y_b)) V_b grad W_ib: 2
+is the above, 1 is SPlisHSPlasH's. Measured on a 0.4 m x 0.2 m tank at rest, 1 s settled
+then 0.5 s averaged (docs/walls.md), at 1 cm and 6.3 mm, the pressure's RMS error (of rho0 g
+H) and the fastest particle: factor 1, 18.8 and 14.6 % (the floor rows +22 %), 0.031 and 0.020 m/s;
 factor 2 with a uniform mirror, 3.4 and 2.5 %, 0.13 and 0.06 m/s; factor 2 with the
 hydrostatic mirror, 3.0-4.3 and 2.7-2.8 % (floor rows -1.4 and -0.5 %), 0.025 and 0.017-0.033
-m/s.
+m/s (those three with the whole mirror in the solve).
 """
 
 import taichi as ti
@@ -52,10 +60,16 @@ class BoundaryModel_Akinci2012:
         self.wall_motion = ti.field(
             ti.f32, shape=max(1, context.fluid.capacity) if self.moving else 1
         )
-        self.c = Coefficients("factor")  # the wall pair's pressure factor, 1 to 2
+        # the wall pair's pressure factor f (1 to 2), its share in the solve, the lag (s)
+        self.c = Coefficients("factor", "share", "lag")
+        # each particle's p~ smoothed over the lag: what the mirror's lagged part pushes with
+        self.lagged, self.lagged_next = context.fluid.carry()
 
     def calibrate(self, params):
         self.c.factor[None] = params["wall_pressure_factor"]
+        self.c.lag[None] = params["wall_pressure_lag"]
+        factor = params["wall_pressure_factor"]
+        self.c.share[None] = factor if params["wall_pressure_lag"] == 0.0 else 1.0
 
     @ti.func
     def sums(self, i):
@@ -90,16 +104,26 @@ class BoundaryModel_Akinci2012:
             )
 
     @ti.func
-    def pressure_acceleration(self, i, p_i, head: ti.template()):
-        """-sum_b (f p~_i + (f - 1) g (y_i - y_b)) V_b grad W_ib, f = wall_pressure_factor: the
-        walls' mirrored pressure on i (f = 2: p~_i + p~_b, p~_b = p~_i + g (y_i - y_b)), for the
-        unknown p~ = rho0 p / rho^2 of the solve; with `head` (the density solve) the
-        hydrostatic part, else (the divergence solve, whose p~ is a velocity correction's)
-        without it."""
-        a = -self.c.factor[None] * p_i * self.gradient[i]
-        if ti.static(head):
-            a -= (self.c.factor[None] - 1.0) * self.context.gravity[None] * self.head[i]
-        return a
+    def pressure_acceleration(self, i, p_i):
+        """-s p~_i sum_b V_b grad W_ib: the walls' share of the solve's pressure acceleration,
+        s = f without a lag (the whole mirror in the solve), else 1 (the variational share,
+        each wall pair in the constraint of i alone)."""
+        return -self.c.share[None] * p_i * self.gradient[i]
+
+    @ti.func
+    def mirror_acceleration(self, i):
+        """-sum_b ((f - s) p~_lag + (f - 1) g (y_i - y_b)) V_b grad W_ib: the rest of the
+        mirrored wall pressure, a push fixed for the step: its hydrostatic part, and without
+        the whole mirror in the solve, its lagged part from i's smoothed p~."""
+        c = self.c
+        lagged = (c.factor[None] - c.share[None]) * self.lagged[i] * self.gradient[i]
+        return -lagged - (c.factor[None] - 1.0) * self.context.gravity[None] * self.head[i]
+
+    @ti.func
+    def follow(self, i, p_i, dt):
+        """The smoothed p~ after a step of dt that ended at p_i."""
+        w = ti.min(1.0, dt / ti.max(self.c.lag[None], 1e-9))
+        self.lagged_next[i] = self.lagged[i] + w * (p_i - self.lagged[i])
 
     @ti.func
     def pair_pressure_acceleration(self, i, b, p_i, head: ti.template()):
@@ -110,21 +134,23 @@ class BoundaryModel_Akinci2012:
         r2 = x_ib.dot(x_ib)
         if r2 < ctx.kernels.support2:
             volume = self.volume_per_mass * ctx.boundary.mass[b]
-            p = self.c.factor[None] * p_i
+            c = self.c
+            p = c.share[None] * p_i
             if ti.static(head):
-                p += (self.c.factor[None] - 1.0) * ctx.gravity[None] * x_ib[1]
+                p += (c.factor[None] - c.share[None]) * self.lagged[i]
+                p += (c.factor[None] - 1.0) * ctx.gravity[None] * x_ib[1]
             a = -p * volume * ctx.kernels.cubic_gradient_factor(ti.sqrt(r2)) * x_ib
         return a
 
     @ti.func
     def diagonal(self, i, gradient, pair_squares):
         """The solve's diagonal, -d(rho_i / rho0)/d p~_i over dt^2: (sum_j V grad W_ij +
-        2 sum_b V_b grad W_ib) . (sum_j V grad W_ij + sum_b V_b grad W_ib) + sum_j |V grad
-        W_ij|^2 for f = 2 ((f - 1) times the wall sum in general; the hydrostatic part is
-        fixed, so it has no share), with `gradient` the fluid's and walls' sum and
-        `pair_squares` the last (B&K 2017 eq. 11 is f = 1, |gradient|^2 + pair_squares)."""
+        s sum_b V_b grad W_ib) . (sum_j V grad W_ij + sum_b V_b grad W_ib) + sum_j |V grad
+        W_ij|^2 with s the walls' share in the solve (`pressure_acceleration`; the fixed push
+        has none), `gradient` the fluid's and walls' sum and `pair_squares` the last (B&K 2017
+        eq. 11 is s = 1, |gradient|^2 + pair_squares)."""
         wall = self.gradient[i]
-        return (gradient + (self.c.factor[None] - 1.0) * wall).dot(gradient) + pair_squares
+        return (gradient + (self.c.share[None] - 1.0) * wall).dot(gradient) + pair_squares
 
     @ti.func
     def density_rate(self, i, u_i, moving: ti.template()):

@@ -98,6 +98,9 @@ TARGET_ITERATIONS = 0.0  # off by default: measured, docs/dfsph.md
 # The symmetric form with the hydrostatic mirror (boundary/akinci2012.py has the figures);
 # SPlisHSPlasH's 1 puts the floor rows' pressure 21 % high
 WALL_PRESSURE_FACTOR = 2.0
+# 0: the whole mirrored wall pressure in the solve; > 0: its part beyond the variational one
+# follows each particle's p~ smoothed over this many seconds (boundary/akinci2012.py)
+WALL_PRESSURE_LAG = 0.0
 
 
 @ti.data_oriented
@@ -182,8 +185,18 @@ class TimeStepDFSPH(PressureSolver):
             2.0,
             "",
             "DFSPH: the walls push with (f p~_i + (f - 1) g (y_i - y_b)) V_b grad W (2: the "
-            "symmetric form with the mirrored hydrostatic pressure, the pressure right up to "
-            "the walls; 1: SPlisHSPlasH's, the floor rows 21 % high; docs/walls.md)",
+            "symmetric form with the mirrored hydrostatic pressure, the pressure right "
+            "up to the walls; 1: SPlisHSPlasH's, the floor rows 21 % high; docs/walls.md)",
+        ),
+        "wall_pressure_lag": Param(
+            float,
+            WALL_PRESSURE_LAG,
+            0.0,
+            10.0,
+            "s",
+            "DFSPH: 0 puts the walls' whole mirrored pressure in the solve; > 0 its part beyond "
+            "factor 1 follows each particle's p~ smoothed over this time (deep water at rest; "
+            "docs/walls.md)",
         ),
         "target_iterations": Param(
             float,
@@ -306,6 +319,7 @@ class TimeStepDFSPH(PressureSolver):
         warm = np.zeros(self.context.fluid.capacity, np.float32)
         warm[: len(x)] = g * (surface - x[:, 1])
         self.warm_next.from_numpy(warm)
+        self.walls.lagged_next.from_numpy(warm)
         self.peak.p_rho2[None] = float(warm.max())
 
     @ti.pyfunc
@@ -394,7 +408,7 @@ class TimeStepDFSPH(PressureSolver):
         @ti.func
         def block(n, dt, forces_: ti.template()):
             for i in range(ti.select(self.divergence.limit[None] > 0, n, 0)):
-                ctx.fluid.v[i] += dt * self._pressure_acceleration(i, False)
+                ctx.fluid.v[i] += dt * self._pressure_acceleration(i)
                 self.warm_v_next[i] = self.p_rho2[i] * dt
             for i in range(n):
                 a = ti.Vector([0.0, 0.0])
@@ -405,7 +419,8 @@ class TimeStepDFSPH(PressureSolver):
                     )
                 a += forces.particle(i)
                 self.a_forces[i] = a
-                self.v_star[i] = ctx.fluid.v[i] + dt * a
+                mirror = self.walls.mirror_acceleration(i) * self.gradient_correction
+                self.v_star[i] = ctx.fluid.v[i] + dt * (a + mirror)
             for i in range(n):
                 rho_star = ctx.fluid.rho[i] / ctx.physics.rest_density[
                     None
@@ -426,11 +441,12 @@ class TimeStepDFSPH(PressureSolver):
         ctx = self.context
         self.peak.p_rho2_next[None] = 0.0
         for i in range(n):
-            v = self.v_star[i] + dt * self._pressure_acceleration(i, True)
+            v = self.v_star[i] + dt * self._pressure_acceleration(i)
             ti.atomic_max(self.peak.p_rho2_next[None], self.p_rho2[i])
             rho = ctx.fluid.rho[i]
             ctx.fluid.p[i] = self.p_rho2[i] * rho * rho / ctx.physics.rest_density[None]
             self.warm_next[i] = self.p_rho2[i]
+            self.walls.follow(i, self.p_rho2[i], dt)
             ctx.move(i, ctx.fluid.x[i] + dt * v, v, self.a_forces[i])
         if n > 0:
             self.peak.p_rho2[None] = self.peak.p_rho2_next[None]
@@ -476,7 +492,7 @@ class TimeStepDFSPH(PressureSolver):
         The error is the average compression left, max(-r_i, 0): a density fraction (per step,
         for the divergence)."""
         for i in range(n):
-            self.accel[i] = self._pressure_acceleration(i, not divergence)
+            self.accel[i] = self._pressure_acceleration(i)
         self.residual[None] = 0.0
         for i in range(n):
             change = self._density_rate(i, self.accel, False)
@@ -514,12 +530,13 @@ class TimeStepDFSPH(PressureSolver):
         self.chebyshev[None] = ti.select(k == 1, second, 4.0 / (4.0 - rho2 * self.chebyshev[None]))
 
     @ti.func
-    def _pressure_acceleration(self, i, head: ti.template()):
-        """a_i = -sum_j V (p~_i + p~_j) grad W_ij - f p~_i sum_b V_b grad W_ib (Monaghan's
-        symmetric form, m_j (p_i / rho_i^2 + p_j / rho_j^2); mirrored at the walls, f =
-        wall_pressure_factor), lattice-corrected."""
+    def _pressure_acceleration(self, i):
+        """a_i = -sum_j V (p~_i + p~_j) grad W_ij - p~_i sum_b V_b grad W_ib (Monaghan's
+        symmetric form, m_j (p_i / rho_i^2 + p_j / rho_j^2), and the walls' variational share:
+        the rest of their mirrored pressure is a push fixed for the step, in v*:
+        BoundaryModel_Akinci2012), lattice-corrected."""
         p_i = self.p_rho2[i]
-        a = self.walls.pressure_acceleration(i, p_i, head)
+        a = self.walls.pressure_acceleration(i, p_i)
         for m in range(self.pair_count[i]):
             a -= (p_i + self.p_rho2[self.pair[i, m]]) * self.pair_gradient[i, m]
         return self.gradient_correction * a

@@ -291,9 +291,10 @@ def test_a_motion_that_would_carry_a_solid_out_of_the_domain_is_refused():
 
 def test_a_dropped_box_floats_at_its_draft_and_a_drop_into_water_is_refused():
     """A spare box (Simulation.drop_box, the window's b) dropped onto still water floats level
-    at the draft its density gives, within 0.6 spacings: it floats about half a spacing high,
-    as the water keeps half a spacing off its faces (-8 % of its 6-spacing height measured at
-    two time steps in both solvers: docs/bodies.md#dropping-a-box)."""
+    at the draft its density gives less half a spacing, within a quarter of one: the water
+    keeps half a spacing off its faces (-8 % of its 6-spacing height measured at two time
+    steps in both solvers: docs/bodies.md#dropping-a-box; -0.55 to -0.66 spacings with and
+    without Taichi's advanced optimisations, which round differently)."""
     from taichi_sph.boundary.sampling import SPARE_DENSITY
     from taichi_sph.config.errors import NoRoom
 
@@ -334,6 +335,7 @@ def test_a_dropped_box_floats_at_its_draft_and_a_drop_into_water_is_refused():
         inside = (np.abs(x - body["x"]) < np.array(half) - 0.5 * sim.spacing).all(axis=1)
         assert not inside.any()
     expected = SPARE_DENSITY / 1000.0 * 2.0 * half[1]
-    assert abs(np.mean(drafts) - expected) < 0.6 * sim.spacing, (np.mean(drafts), expected)
+    high = (np.mean(drafts) - expected) / sim.spacing
+    assert abs(high + 0.5) < 0.25, (np.mean(drafts), expected)
     assert max(angles) < 3.0
     assert "body 1" in sim.wall_forces()

@@ -78,6 +78,26 @@ def test_the_solve_converges_as_users_compile_it(tmp_path):
     assert np.all((run["density_error"][1:] > 0) & (run["density_error"][1:] <= 0.001))
 
 
+def test_deep_water_comes_to_rest_with_the_lagged_wall_push(ti_cpu):
+    """A tank 40 spacings deep at 1 cm, with the mirror's part beyond the variational one
+    pushed from p~ smoothed over 0.2 s, sits still after 1 s (measured 0.034 m/s over the next
+    0.5 s, 0.019 at 0.9 of the step; with the whole mirror in the solve, the default, 1.5-2.3
+    m/s: docs/dfsph.md#known-limit)."""
+    scene = {
+        **TANK,
+        "domain": {"size": [0.2, 0.5], "walls": True},
+        "fluid": [{"min": [0.0, 0.0], "max": [0.2, 0.4]}],
+    }
+    params = {**TANK["params"], "wall_pressure_lag": 0.2}
+    sim = Simulation(Scene.from_dict({**scene, "params": params}))
+    sim.advance(1.0)
+    fastest = 0.0
+    for _ in range(10):
+        sim.advance(0.05)
+        fastest = max(fastest, float(np.abs(sim.state()["v"]).max()))
+    assert fastest < 0.05 and sim.guard_hits == 0
+
+
 def test_brackbill_square_drop_ends_round(ti_cpu):
     sim = Simulation.from_scene(
         "drop", surface_tension="brackbill", pressure_solver="dfsph", duration=0.6
