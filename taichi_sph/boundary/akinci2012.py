@@ -15,11 +15,11 @@ Departures from SPlisHSPlasH (and Akinci's eq. 10), which push with p~_i V_b gra
   al. 2012's eq. 27 does for WCSPH's walls), not p~_b = p~_i: with a uniform mirror a particle
   by a side wall gets half the buoyancy of its neighbours, and the first column slid along
   the wall at 0.06-0.13 m/s.
-- The mirror's hydrostatic part, which does not depend on p~, is a push fixed for the step
-  (`mirror_acceleration`, with the other forces in v*). Its p~ part is in the solve (its
-  diagonal re-derived to match), unless `wall_pressure_lag` > 0: then only the variational
-  share p~_i V_b grad W_ib (the wall pair in the constraint of i alone, the operator
-  symmetric) is in the solve and the rest, (f - 1) p~_lag, joins the fixed push from i's p~
+- The mirror's hydrostatic part, which does not depend on p~, is a term fixed for the step
+  in the density solve's pressure acceleration. Its p~ part is in the solve (its diagonal
+  re-derived to match), unless `wall_pressure_lag` > 0: then only the variational share
+  p~_i V_b grad W_ib (the wall pair in the constraint of i alone, the operator symmetric)
+  depends on the unknown and the rest, (f - 1) p~_lag, joins the fixed term, from i's p~
   smoothed over the lag. With the whole mirror in the solve the force is not the
   constraint's gradient, and a 40-spacing-deep tank never came to rest (2.3 m/s); with a lag
   of 0.1-0.5 s it sits still (0.02-0.06 m/s; 0 or 0.02 s rang at 0.7-3 m/s: a lagging push
@@ -104,20 +104,20 @@ class BoundaryModel_Akinci2012:
             )
 
     @ti.func
-    def pressure_acceleration(self, i, p_i):
-        """-s p~_i sum_b V_b grad W_ib: the walls' share of the solve's pressure acceleration,
-        s = f without a lag (the whole mirror in the solve), else 1 (the variational share,
-        each wall pair in the constraint of i alone)."""
-        return -self.c.share[None] * p_i * self.gradient[i]
-
-    @ti.func
-    def mirror_acceleration(self, i):
-        """-sum_b ((f - s) p~_lag + (f - 1) g (y_i - y_b)) V_b grad W_ib: the rest of the
-        mirrored wall pressure, a push fixed for the step: its hydrostatic part, and without
-        the whole mirror in the solve, its lagged part from i's smoothed p~."""
+    def pressure_acceleration(self, i, p_i, fixed: ti.template()):
+        """-sum_b (s p~_i + (f - s) p~_lag + (f - 1) g (y_i - y_b)) V_b grad W_ib: the walls'
+        mirrored pressure on i for the solve's unknown p~ = rho0 p / rho^2. s, the share that
+        depends on p~, is f without a lag (the whole mirror in the solve), else 1 (the
+        variational share, each wall pair in the constraint of i alone). The rest is fixed for
+        the step, and only with `fixed` (the density solve's; the divergence solve's p~ is a
+        velocity correction's): the hydrostatic part, and with a lag the part beyond 1 from
+        i's p~ smoothed over it."""
         c = self.c
-        lagged = (c.factor[None] - c.share[None]) * self.lagged[i] * self.gradient[i]
-        return -lagged - (c.factor[None] - 1.0) * self.context.gravity[None] * self.head[i]
+        a = -c.share[None] * p_i * self.gradient[i]
+        if ti.static(fixed):
+            a -= (c.factor[None] - c.share[None]) * self.lagged[i] * self.gradient[i]
+            a -= (c.factor[None] - 1.0) * self.context.gravity[None] * self.head[i]
+        return a
 
     @ti.func
     def follow(self, i, p_i, dt):

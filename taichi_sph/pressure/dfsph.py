@@ -408,7 +408,7 @@ class TimeStepDFSPH(PressureSolver):
         @ti.func
         def block(n, dt, forces_: ti.template()):
             for i in range(ti.select(self.divergence.limit[None] > 0, n, 0)):
-                ctx.fluid.v[i] += dt * self._pressure_acceleration(i)
+                ctx.fluid.v[i] += dt * self._pressure_acceleration(i, False)
                 self.warm_v_next[i] = self.p_rho2[i] * dt
             for i in range(n):
                 a = ti.Vector([0.0, 0.0])
@@ -419,8 +419,7 @@ class TimeStepDFSPH(PressureSolver):
                     )
                 a += forces.particle(i)
                 self.a_forces[i] = a
-                mirror = self.walls.mirror_acceleration(i) * self.gradient_correction
-                self.v_star[i] = ctx.fluid.v[i] + dt * (a + mirror)
+                self.v_star[i] = ctx.fluid.v[i] + dt * a
             for i in range(n):
                 rho_star = ctx.fluid.rho[i] / ctx.physics.rest_density[
                     None
@@ -441,7 +440,7 @@ class TimeStepDFSPH(PressureSolver):
         ctx = self.context
         self.peak.p_rho2_next[None] = 0.0
         for i in range(n):
-            v = self.v_star[i] + dt * self._pressure_acceleration(i)
+            v = self.v_star[i] + dt * self._pressure_acceleration(i, True)
             ti.atomic_max(self.peak.p_rho2_next[None], self.p_rho2[i])
             rho = ctx.fluid.rho[i]
             ctx.fluid.p[i] = self.p_rho2[i] * rho * rho / ctx.physics.rest_density[None]
@@ -492,7 +491,7 @@ class TimeStepDFSPH(PressureSolver):
         The error is the average compression left, max(-r_i, 0): a density fraction (per step,
         for the divergence)."""
         for i in range(n):
-            self.accel[i] = self._pressure_acceleration(i)
+            self.accel[i] = self._pressure_acceleration(i, not divergence)
         self.residual[None] = 0.0
         for i in range(n):
             change = self._density_rate(i, self.accel, False)
@@ -530,13 +529,13 @@ class TimeStepDFSPH(PressureSolver):
         self.chebyshev[None] = ti.select(k == 1, second, 4.0 / (4.0 - rho2 * self.chebyshev[None]))
 
     @ti.func
-    def _pressure_acceleration(self, i):
-        """a_i = -sum_j V (p~_i + p~_j) grad W_ij - p~_i sum_b V_b grad W_ib (Monaghan's
-        symmetric form, m_j (p_i / rho_i^2 + p_j / rho_j^2), and the walls' variational share:
-        the rest of their mirrored pressure is a push fixed for the step, in v*:
-        BoundaryModel_Akinci2012), lattice-corrected."""
+    def _pressure_acceleration(self, i, fixed: ti.template()):
+        """a_i = -sum_j V (p~_i + p~_j) grad W_ij (Monaghan's symmetric form, m_j (p_i /
+        rho_i^2 + p_j / rho_j^2)) plus the walls' mirrored pressure
+        (BoundaryModel_Akinci2012.pressure_acceleration, its terms fixed for the step with
+        `fixed`), lattice-corrected."""
         p_i = self.p_rho2[i]
-        a = self.walls.pressure_acceleration(i, p_i)
+        a = self.walls.pressure_acceleration(i, p_i, fixed)
         for m in range(self.pair_count[i]):
             a -= (p_i + self.p_rho2[self.pair[i, m]]) * self.pair_gradient[i, m]
         return self.gradient_correction * a
