@@ -19,6 +19,7 @@ BACKGROUND = (0.06, 0.07, 0.10)
 PANEL = (0.035, 0.04, 0.055)
 WALL = (0.55, 0.53, 0.50)
 BODY = (0.80, 0.52, 0.25)  # a rigid body: wood
+LABEL_INK = (0.85, 0.88, 0.92)  # the legend's text
 
 
 @ti.data_oriented
@@ -47,6 +48,7 @@ class Renderer:
         self.colouring = "speed"
         self.scale_range = (0.0, 1.0)  # the colouring's (low, high) of the last draw
         self.sink = None  # (centre (2,) m, radius m) of a drain to draw, or None
+        self._labels = None  # ((colouring, range), the legend text's box and coverage)
 
     def _background(self, scene):
         """Dark backdrop with the domain outlined and the static solids filled (built once,
@@ -178,15 +180,30 @@ class Renderer:
 
     def _label_legend(self, pixels):
         """The bar's high value at its top, its low value at its bottom and the quantity with
-        its unit above it, right-aligned to its left (Pillow's default font)."""
+        its unit above it, right-aligned to its left (Pillow's default font): the text's
+        coverage is drawn once per (colouring, range) and blended in (drawing it each frame
+        took 2 ms, a quarter of a frame)."""
+        key = (self.colouring, self.scale_range)
+        if self._labels is None or self._labels[0] != key:
+            self._labels = (key, self._label_coverage(pixels.shape[:2]))
+        (top, bottom, left, right), coverage = self._labels[1]
+        region = pixels[top:bottom, left:right].astype(np.float32)
+        ink = np.array([255.0 * c for c in LABEL_INK], np.float32)
+        blended = region + coverage[..., None] * (ink - region)
+        out = pixels.copy()
+        out[top:bottom, left:right] = (blended + 0.5).astype(np.uint8)
+        return out
+
+    def _label_coverage(self, shape):
+        """((top, bottom, left, right) rows and columns, coverage in [0, 1]) of the labels'
+        text drawn white on black."""
         from PIL import Image, ImageDraw, ImageFont
 
-        picture = Image.fromarray(pixels)
-        draw, font = ImageDraw.Draw(picture), ImageFont.load_default()
+        mask = Image.new("L", (shape[1], shape[0]), 0)
+        draw, font = ImageDraw.Draw(mask), ImageFont.load_default()
         x0, y0, _, y1 = self._legend_box()
         low, high = self.scale_range
         top, bottom = self.height - y1, self.height - y0  # rows from the top
-        ink = tuple(int(255 * c) for c in (0.85, 0.88, 0.92))
         labels = (
             (f"{high:.3g}", top),
             (f"{low:.3g}", bottom),
@@ -194,8 +211,13 @@ class Renderer:
         )
         for text, row in labels:
             width = draw.textlength(text, font=font)
-            draw.text((x0 - 4 - width, row - 5), text, fill=ink, font=font)
-        return np.asarray(picture)
+            draw.text((x0 - 4 - width, row - 5), text, fill=255, font=font)
+        coverage = np.asarray(mask, np.float32) / 255.0
+        rows, columns = np.nonzero(coverage)
+        if len(rows) == 0:
+            return (0, 0, 0, 0), coverage[:0, :0]
+        box = (rows.min(), rows.max() + 1, columns.min(), columns.max() + 1)
+        return box, coverage[box[0] : box[1], box[2] : box[3]]
 
     @ti.kernel
     def _splat(
