@@ -27,6 +27,8 @@ class PressureSolver:
     QUALITY = {}
     # settings the bench compares with the scene as written: {parameter: factor} each
     BENCH_SETTINGS = ()
+    # parameter values ({name: value} each) the bench's tanks at rest also run with
+    REST_OPTIONS = ()
     limit_name = None
     more_limits = ()  # its own further time-step limits (objects with limit_name, time_step_limit)
     # Neighbour lists reach this fraction of the support further, so they last several steps

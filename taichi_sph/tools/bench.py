@@ -113,16 +113,18 @@ def cost_row(particles, solver):
     }
 
 
-def rest_row(solver, label, width, depth, particles):
-    """A tank at rest: the density solve's iterations a step and per simulated second, averaged
-    over REST_WINDOW after REST_SETTLE seconds, the fastest particle in that window, and the
-    hydrostatic RMS of the window's mean pressure (every particle deeper than 3 spacings,
-    relative to rho0 g H)."""
+def rest_row(solver, label, width, depth, particles, options=None):
+    """A tank at rest, with `options` ({parameter: value}) set: the density solve's iterations
+    a step and per simulated second, averaged over REST_WINDOW after REST_SETTLE seconds, the
+    fastest particle in that window, and the hydrostatic RMS of the window's mean pressure
+    (every particle deeper than 3 spacings, relative to rho0 g H)."""
+    options = options or {}
+    params = {**TANK["params"], "particles": particles, "pressure_solver": solver, **options}
     tank = Scene.from_dict(
         {
             "domain": {"size": [width, depth + 0.1], "walls": True},
             "fluid": [{"min": [0.0, 0.0], "max": [width, depth]}],
-            "params": {**TANK["params"], "particles": particles, "pressure_solver": solver},
+            "params": params,
         }
     )
     sim = Simulation(tank)
@@ -144,9 +146,17 @@ def rest_row(solver, label, width, depth, particles):
     iterations = _total_iterations(sim) - before
     row = _run_columns(f"at rest {label}", sim, wall, steps, REST_WINDOW)
     per_step = iterations / max(1, sim.steps - steps_before)
+    row["setting"] = ", ".join(f"{name}={value:g}" for name, value in options.items())
     return {**row, "iterations": per_step or None, "max_speed": fastest,
             "iterations_per_sim_s": iterations / REST_WINDOW or None,
             "hydrostatic_err": error / (1000.0 * 9.81 * depth)}  # fmt: skip
+
+
+def rest_rows(solver, *tank):
+    """`rest_row` of the tank as written, then with each of the solver's REST_OPTIONS."""
+    yield rest_row(solver, *tank)
+    for options in registry.PRESSURE_SOLVERS[solver].method.REST_OPTIONS:
+        yield rest_row(solver, *tank, options)
 
 
 def splash_row(solver, particles=1500, start=0.3, seconds=0.5):
@@ -361,7 +371,8 @@ def matrix(quick, peers=None):
     for solver in solvers():
         yield real_time_row(1.0 if quick else 4.0, solver)
     for solver in solvers():
-        yield from (rest_row(solver, *tank) for tank in REST_TANKS)
+        for tank in REST_TANKS:
+            yield from rest_rows(solver, *tank)
         if not quick:
             yield rest_row(solver, *REST_TANK_FINE)
         yield splash_row(solver)

@@ -16,7 +16,7 @@ from taichi_sph.tools import bench
 
 def small_matrix(quick, peers=None):
     for solver in solvers():
-        yield bench.rest_row(solver, "20 deep", 0.4, 0.2, 300)
+        yield from bench.rest_rows(solver, "20 deep", 0.4, 0.2, 300)
         yield bench.splash_row(solver, particles=400, start=0.3, seconds=0.05)
         yield bench.cost_row(625, solver)  # the layout of real_time_row: compiled once
         yield bench.real_time_row(0.05, solver)
@@ -59,6 +59,10 @@ def test_every_solver_gets_its_rows_and_settings(rows):
         tanks = [r["setting"] for r in mine if r["case"] == "tank"]
         assert tanks == [bench.label(s) for s in bench.settings(solver)]
     assert "time_step_factor x1.5" in [r["setting"] for r in result if r["solver"] == "wcsph"]
+    rests = [
+        r["setting"] for r in result if r["solver"] == "dfsph" and r["case"] == "at rest 20 deep"
+    ]
+    assert rests == ["", "wall_pressure_lag=0.2"]  # as written, then its REST_OPTIONS
 
 
 def test_a_setting_scales_the_value_in_force(ti_cpu):
@@ -75,7 +79,8 @@ def test_the_figures_are_measured(rows):
     assert all(r["hydrostatic_err"] < 0.5 for r in result if r["case"] == "tank")
     dfsph = [r for r in result if r["solver"] == "dfsph" and r["case"] == "bucket cost"]
     assert all(r["iterations"] >= 2 for r in dfsph)  # an implicit solve reports its iterations
-    (rest,) = [r for r in result if r["solver"] == "dfsph" and r["case"] == "at rest 20 deep"]
+    dfsph_rest = [r for r in result if r["solver"] == "dfsph" and r["case"] == "at rest 20 deep"]
+    (rest,) = [r for r in dfsph_rest if not r["setting"]]
     assert rest["iterations"] >= 2 and rest["iterations_per_sim_s"] > 10 * rest["iterations"]
     assert 0.0 <= rest["max_speed"] < 0.5 and 0.0 < rest["hydrostatic_err"] < 0.5
     (explicit,) = [r for r in result if r["solver"] == "wcsph" and r["case"] == "at rest 20 deep"]
