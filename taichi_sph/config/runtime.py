@@ -83,7 +83,7 @@ def init(arch=None):
         if name not in CHOICES:
             raise ConfigError(f"unknown arch '{name}': choose one of {', '.join(CHOICES)}")
         chosen = ARCHES[automatic_arch() if name == "auto" else name]
-        ti.init(arch=chosen, default_fp=ti.f32, log_level=ti.WARN, **_compile_options(chosen))
+        ti.init(arch=chosen, default_fp=ti.f32, log_level=ti.WARN, **_cache_options())
         _state["requested"] = name
     elif arch is not None and arch != _state["requested"]:
         raise ConfigError(
@@ -93,11 +93,12 @@ def init(arch=None):
     return running_arch()
 
 
-def _compile_options(arch):
-    """ti.init's kernel-cache and optimisation settings (above), each one left to Taichi
-    where the user has set its TI_ variable (a ti.init argument would override it)."""
-    options = {"offline_cache_max_size_of_files": KERNEL_CACHE_BYTES}
-    return {key: value for key, value in options.items() if f"TI_{key.upper()}" not in os.environ}
+def _cache_options():
+    """ti.init's kernel-cache cap (above), left to Taichi where the user has set its TI_
+    variable (a ti.init argument would override it)."""
+    if "TI_OFFLINE_CACHE_MAX_SIZE_OF_FILES" in os.environ:
+        return {}
+    return {"offline_cache_max_size_of_files": KERNEL_CACHE_BYTES}
 
 
 def running_arch():
