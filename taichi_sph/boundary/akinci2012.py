@@ -53,8 +53,8 @@ class BoundaryModel_Akinci2012:
             context.kernel_mass * reference.lattice_sum(reference.cubic, spacing, support, "square")
         )
         self.gradient = ti.Vector.field(2, ti.f32, shape=max(1, context.fluid.capacity))
-        # sum_b V_b (y_i - y_b) grad W_ib: the mirrored pressure's hydrostatic part, per g
-        self.head = ti.Vector.field(2, ti.f32, shape=max(1, context.fluid.capacity))
+        # the mirror's terms fixed for the step (`pressure_acceleration`), summed once a step
+        self.fixed = ti.Vector.field(2, ti.f32, shape=max(1, context.fluid.capacity))
         # sum_b V_b v_b . grad W_ib: the moving walls' share of the density rate
         self.moving = context.has_moving
         self.wall_motion = ti.field(
@@ -66,22 +66,26 @@ class BoundaryModel_Akinci2012:
         self.lagged, self.lagged_next = context.fluid.carry()
 
     def calibrate(self, params):
-        self.c.factor[None] = params["wall_pressure_factor"]
-        self.c.lag[None] = params["wall_pressure_lag"]
-        factor = params["wall_pressure_factor"]
-        self.c.share[None] = factor if params["wall_pressure_lag"] == 0.0 else 1.0
+        factor, lag = params["wall_pressure_factor"], params["wall_pressure_lag"]
+        self.c.factor[None], self.c.lag[None] = factor, lag
+        self.c.share[None] = factor if lag == 0.0 else 1.0
 
     @ti.func
     def sums(self, i):
         """(sum_b V_b W_ib, the wall gradient's x and y, the wall neighbours) of fluid particle
         i, as one vector; stores the wall gradient for `pressure_acceleration` and
-        `density_rate`."""
+        `density_rate`, and the mirror's fixed terms for the step: (f - s) p~_lag sum_b V_b
+        grad W_ib + (f - 1) g sum_b V_b (y_i - y_b) grad W_ib (`pressure_acceleration`)."""
         ctx = self.context
         walls = ti.Vector([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
         if ti.static(ctx.has_boundary):
             ctx.boundary_grid.for_each_neighbour(i, ctx.fluid.x[i], self._sums_pair, walls)
-        self.gradient[i] = ti.Vector([walls[1], walls[2]])
-        self.head[i] = ti.Vector([walls[4], walls[5]])
+        gradient, head = ti.Vector([walls[1], walls[2]]), ti.Vector([walls[4], walls[5]])
+        c = self.c
+        self.gradient[i] = gradient
+        self.fixed[i] = (c.factor[None] - c.share[None]) * self.lagged[i] * gradient + (
+            c.factor[None] - 1.0
+        ) * ctx.gravity[None] * head
         if ti.static(self.moving):
             self.wall_motion[i] = walls[6]
         return walls
@@ -112,11 +116,9 @@ class BoundaryModel_Akinci2012:
         the step, and only with `fixed` (the density solve's; the divergence solve's p~ is a
         velocity correction's): the hydrostatic part, and with a lag the part beyond 1 from
         i's p~ smoothed over it."""
-        c = self.c
-        a = -c.share[None] * p_i * self.gradient[i]
+        a = -self.c.share[None] * p_i * self.gradient[i]
         if ti.static(fixed):
-            a -= (c.factor[None] - c.share[None]) * self.lagged[i] * self.gradient[i]
-            a -= (c.factor[None] - 1.0) * self.context.gravity[None] * self.head[i]
+            a -= self.fixed[i]  # summed once a step (`sums`)
         return a
 
     @ti.func

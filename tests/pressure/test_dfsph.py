@@ -80,8 +80,8 @@ def test_the_solve_converges_as_users_compile_it(tmp_path):
 
 def test_deep_water_comes_to_rest_with_the_lagged_wall_push(ti_cpu):
     """A tank 40 spacings deep at 1 cm, with the mirror's part beyond the variational one
-    pushed from p~ smoothed over 0.2 s, sits still after 1 s (measured 0.050 m/s over the next
-    0.5 s, 0.027 at 0.9 of the step; with the whole mirror in the solve, the default, 1.5-2.3
+    pushed from p~ smoothed over 0.2 s, sits still after 1 s (measured 0.050-0.064 m/s over the
+    next 0.5 s, 0.027 at 0.9 of the step; with the whole mirror in the solve, the default, 1.5-2.3
     m/s: docs/dfsph.md#known-limit)."""
     scene = {
         **TANK,
