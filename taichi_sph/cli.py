@@ -17,6 +17,7 @@ from .config.errors import ConfigError, SimulationDiverged, SPHError
 from .config.params import QUALITIES
 from .config.runtime import CHOICES
 from .config.scene import available
+from .io.render import STYLES
 
 
 def epilog():
@@ -104,6 +105,13 @@ def build_parser():
     parser.add_argument("--duration", type=float, metavar="S", help="simulated seconds")
     parser.add_argument("--fps", type=int, metavar="N", help="frames per simulated second")
     parser.add_argument("--size", metavar="WxH", help="frame size in pixels, for example 640x480")
+    parser.add_argument(
+        "--render",
+        choices=STYLES,
+        default=STYLES[0],
+        help="how the water is drawn: surface (default: one body with a smooth free surface, "
+        "loose particles as spray) or particles (a soft dot each); the window's w switches",
+    )
     parser.add_argument(
         "--arch",
         choices=CHOICES,
@@ -337,7 +345,7 @@ def bench_module_doc():
     return bench_module.__doc__.split("\n\n")[0]
 
 
-def start(scene, size, panel_width=0, arch=None, kind=None):
+def start(scene, size, panel_width=0, arch=None, kind=None, style=STYLES[0]):
     """The Simulation (or `kind`, a class of the same calls) and its Renderer, announced in
     one line on standard error."""
     from .io.render import Renderer
@@ -350,7 +358,7 @@ def start(scene, size, panel_width=0, arch=None, kind=None):
         f"model {sim.params['surface_tension']}, arch {sim.arch}",
         file=sys.stderr,
     )
-    return sim, Renderer(sim, size, panel_width)
+    return sim, Renderer(sim, size, panel_width, style)
 
 
 def window(scene, args):
@@ -370,7 +378,11 @@ def window(scene, args):
     ):
         scene = scene.with_params(particles=scene.window_particles)
     sim, renderer = start(
-        loop.with_room(scene), *loop.picture(size, scene), arch=args.arch, kind=RemoteSimulation
+        loop.with_room(scene),
+        *loop.picture(size, scene),
+        arch=args.arch,
+        kind=RemoteSimulation,
+        style=args.render,
     )
     with sim:  # the steps in a worker process, the drawing here (app/worker.py)
         return loop.run(sim, renderer, f"taichi_sph: {scene.name}", size=size)
@@ -381,7 +393,7 @@ def headless(scene, size, args):
     from .io.recorder import FrameRecorder, advance_through
 
     started = time.perf_counter()
-    sim, renderer = start(scene, size, arch=args.arch)
+    sim, renderer = start(scene, size, arch=args.arch, style=args.render)
     fps = sim.params["fps"]
     frame_count = max(
         1, math.ceil(sim.duration * fps - 1e-9)

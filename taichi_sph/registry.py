@@ -12,6 +12,7 @@ and one line below. docs/architecture.md walks through both.
 
 from .config.method_registry import MethodRegistry
 from .config.params import CORE, ParameterTable
+from .forces.pointer import PointerForce
 from .forces.surface_tension.akinci2013 import SurfaceTension_Akinci2013
 from .forces.surface_tension.becker2007 import SurfaceTension_Becker2007
 from .forces.surface_tension.brackbill1992 import SurfaceTension_Brackbill1992
@@ -33,8 +34,9 @@ SURFACE_TENSION.add("akinci", SurfaceTension_Akinci2013, "Akinci, Akinci & Tesch
 SURFACE_TENSION.add("none", None, "no surface tension: none of its passes is compiled")
 # fmt: on
 
-# Chosen by a parameter each; ALWAYS_ON forces act in every run.
+# Chosen by a parameter each; ALWAYS_ON forces act in every run (the pointer's only while a
+# button is held in the window: Simulation.set_pointer).
 CHOOSERS = (PRESSURE_SOLVERS, SURFACE_TENSION)
-ALWAYS_ON = (Viscosity_Mueller2003,)
+ALWAYS_ON = (Viscosity_Mueller2003, PointerForce)
 
 PARAMETERS = ParameterTable(CORE, CHOOSERS, ALWAYS_ON)

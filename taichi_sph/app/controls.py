@@ -15,7 +15,7 @@ from ..boundary.moving import TILT_RAMP
 from ..boundary.sampling import DOMAIN_WALLS
 from ..config.errors import ConfigError, NoRoom, SimulationDiverged
 from ..io import export
-from ..io.render import COLOURINGS
+from ..io.render import COLOURINGS, STYLES
 
 MODELS = registry.SURFACE_TENSION.live_names()  # the order `m` cycles through
 SOLVERS = registry.PRESSURE_SOLVERS.live_names()  # the order `v` cycles through
@@ -26,7 +26,7 @@ KEY_MAP = (
     ("cycle_model", ("m",), "surface tension: " + " / ".join(MODELS)),
     ("cycle_solver", ("v",), "pressure solver: " + " / ".join(SOLVERS)),
     ("toggle_stream", ("s",), "start / stop a stream from above"),
-    ("drop", ("d", "lmb"), "drop water at the mouse"),
+    ("drop", ("d",), "drop water at the mouse"),
     ("drop_box", ("b",), "drop a box at the mouse (it floats)"),
     ("toggle_sink", ("x",), "put a drain at the mouse / take it away"),
     ("toggle_pause", ("space",), "pause / resume"),
@@ -36,6 +36,7 @@ KEY_MAP = (
     ("raise_param", ("up", "k"), "raise the selected parameter"),
     ("lower_param", ("down", "j"), "lower the selected parameter"),
     ("cycle_colouring", ("c",), "colour by " + " / ".join(COLOURINGS)),
+    ("cycle_style", ("w",), "draw the water as " + " / ".join(STYLES)),
     ("toggle_recording", ("g",), "start / stop recording a GIF"),
     ("save_frame", ("f",), "save the frame as a PNG"),
     ("toggle_help", ("h",), "show / hide this help"),
@@ -44,16 +45,20 @@ KEY_MAP = (
 KEYS = {key: action for action, keys, _ in KEY_MAP for key in keys}
 # keys that act while held: the tilt of the scene's [[motion]] solids (a bucket)
 TILT_KEYS = {"[": 1, "]": -1}  # anticlockwise (tips it left), clockwise (right)
-# the right mouse button dragged over the scene turns the bucket after the pointer (GGUI's
-# ti.ui.RMB and ti.GUI.RMB are both this name)
-DRAG_BUTTON = "RMB"
+# the mouse buttons held over the scene: the left pulls the water along (stirs), the right
+# pushes it away (forces/pointer.py); with Shift either turns the bucket after the pointer
+# (GGUI's and ti.GUI's names)
+POINTER_BUTTONS = {"LMB": "pull", "RMB": "push"}
+TURN_MODIFIER = "Shift"
 DRAG_DEADBAND = math.radians(2.0)  # a still bucket this close to the pointer's angle stays
-HELD_KEYS = (*TILT_KEYS, DRAG_BUTTON)
+HELD_KEYS = (*TILT_KEYS, *POINTER_BUTTONS, TURN_MODIFIER)
 HELD_HELP = (
+    ("left drag", "stir: the water under the mouse follows it (the ring is its reach)"),
+    ("right drag", "push the water away from the mouse"),
     ("[ / ]", "hold: tip the bucket left / right (scenes with a [[motion]])"),
-    ("right drag", "turn the bucket after the mouse (scenes with a [[motion]])"),
+    ("Shift + drag", "turn the bucket after the mouse (scenes with a [[motion]])"),
 )
-KEY_LABELS = {"lmb": "mouse click", "up": "Up", "down": "Down", "escape": "Escape"}
+KEY_LABELS = {"up": "Up", "down": "Down", "escape": "Escape"}
 
 DROP_RADIUS = 6.0  # spacings: about 110 particles
 RECORDING_LIMIT = 300  # frames; a longer recording stops and is saved
@@ -88,9 +93,11 @@ class Controller:
         self.cursor = (0.5, 0.5)
         self.message = ""
         self.tilting = 0
-        # a right-button drag: (pointer angle, bucket angle) where it began, (bucket angle,
-        # simulated time) of the last frame
+        # a Shift drag: (pointer angle, bucket angle) where it began, (bucket angle, simulated
+        # time) of the last frame
         self.drag = None
+        # a button held over the water: (mode, point m, simulated time) of the last frame
+        self.hand = None
 
     def say(self, line):
         """Print one line now and keep it for the screen."""
@@ -108,14 +115,46 @@ class Controller:
         return True
 
     def hold(self, keys, cursor=None):
-        """The keys held down now: [ or ] tips the scene's moving solids while held; the
-        right mouse button held over the scene turns them after the pointer (`_follow`). One
-        line when the tilt starts or stops; nothing in a scene without a [[motion]]."""
-        if not self.sim.scene.motions:
-            return
+        """The keys and buttons held down now: a button over the scene pulls or pushes the
+        water there (`_hand`); with Shift it turns the scene's moving solids after the
+        pointer (`_follow`), as [ or ] tips them while held. One line when a hand or a tilt
+        starts or stops."""
         if cursor is not None:
             self.cursor = cursor
-        if DRAG_BUTTON in keys:
+        keys = set(keys)
+        buttons = [POINTER_BUTTONS[b] for b in POINTER_BUTTONS if b in keys]
+        turning = bool(buttons) and TURN_MODIFIER in keys and bool(self.sim.scene.motions)
+        self._hand(None if turning or not buttons else buttons[0])
+        if self.sim.scene.motions:
+            self._tilt(keys, turning)
+
+    def _hand(self, mode):
+        """Pull ("pull") or push ("push") the water within reach of the pointer, moving with
+        the pointer's velocity over the simulated time since the last frame (so the water
+        keeps up with the pointer on screen whatever the real-time factor), or stop (None).
+        The ring of its reach is drawn while it acts."""
+        point = self.renderer.domain_point(self.cursor) if mode is not None else None
+        if point is None:
+            if self.hand is not None:
+                self.hand = None
+                self.sim.set_pointer(None)
+                self.renderer.pointer = None
+                self.say("mouse: off")
+            return
+        point, now = np.asarray(point, np.float64), self.sim.time
+        velocity = np.zeros(2)
+        if self.hand is not None and self.hand[0] == mode and now > self.hand[2]:
+            velocity = (point - self.hand[1]) / (now - self.hand[2])
+        if self.hand is None or self.hand[0] != mode:
+            self.say(f"mouse: {'stir' if mode == 'pull' else 'push'} at "
+                     f"({point[0]:.2f}, {point[1]:.2f}) m")  # fmt: skip
+        self.hand = (mode, point, now)
+        self.sim.set_pointer(point, mode, velocity)
+        self.renderer.pointer = (point, self.sim.pointer()[3])
+
+    def _tilt(self, keys, turning):
+        """[ or ] held tips the moving solids; a Shift drag turns them after the pointer."""
+        if turning:
             direction = self._follow()
         else:
             self.drag = None
@@ -267,7 +306,8 @@ class Controller:
 
     def reset(self):
         self.sim.reset()
-        self.renderer.sink = None  # reset takes the drain away too
+        self.renderer.sink = self.renderer.pointer = None  # reset takes the drain away too
+        self.hand = None
         self.paused, self.diverged = False, None
         self.next_capture = 0.0
         self.say("reset")
@@ -317,6 +357,11 @@ class Controller:
         r = self.renderer
         r.colouring = COLOURINGS[(COLOURINGS.index(r.colouring) + 1) % len(COLOURINGS)]
         self.say(f"colour: {r.colouring}")
+
+    def cycle_style(self):
+        r = self.renderer
+        r.style = STYLES[(STYLES.index(r.style) + 1) % len(STYLES)]
+        self.say(f"draw: {r.style}")
 
     def toggle_recording(self):
         if self.recording is None:

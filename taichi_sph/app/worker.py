@@ -26,7 +26,7 @@ from ..config import errors, runtime
 from ..config.errors import ConfigError, NoRoom, SimulationDiverged, SPHError
 from ..simulation import ParticleView
 from ..simulation.pouring import check_box_room, free_points
-from ..simulation.simulation import sink_reach
+from ..simulation.simulation import pointer_state, sink_reach
 
 # what an advance reports back, besides the particles (Simulation's own attributes)
 FIELDS = ("x", "v", "rho", "p")  # the particles' arrays in the shared block, in its order
@@ -175,6 +175,7 @@ class RemoteSimulation:
         self.requested_at = -float("inf")  # perf_counter() up to which advances cover wall time
         self._boxes_owed = 0  # drop_box calls the worker has not answered yet
         self._sink = None  # set_sink's drain, as sent
+        self._pointer = None  # set_pointer's hand, as sent
         self._apply(facts)
         self._upload()
 
@@ -309,7 +310,7 @@ class RemoteSimulation:
         return free_points(points, x, self.scene, self.spacing, clearance, self._shapes)
 
     def reset(self):
-        self._added, self._sink = [], None
+        self._added, self._sink, self._pointer = [], None, None
         self._post("reset")
 
     def tilt(self, direction):
@@ -326,6 +327,19 @@ class RemoteSimulation:
 
     def sink(self):
         return self._sink
+
+    def set_pointer(self, centre, mode="pull", velocity=(0.0, 0.0), radius=None):
+        """As Simulation.set_pointer, checked and remembered here and sent without waiting."""
+        self._pointer = (
+            None
+            if centre is None
+            else pointer_state(self.scene.domain, centre, mode, velocity, radius)
+        )
+        args = () if self._pointer is None else (mode, tuple(map(float, velocity)), radius)
+        self._post("set_pointer", None if centre is None else tuple(map(float, centre)), *args)
+
+    def pointer(self):
+        return self._pointer
 
     def drop_box(self, centre):
         """As Simulation.drop_box, checked here from the last snapshot (its spare boxes less

@@ -1,4 +1,17 @@
-"""Drawing: particles splatted as soft discs into a Taichi image, walls, a water palette.
+"""Drawing: the water as one body with a smooth free surface (`surface`) or as soft dots
+(`particles`), walls, a water palette, a colour bar.
+
+The surface view splats each particle's weight (1 - d^2 / R^2)^2 over SURFACE_REACH spacings
+and draws the water where that field passes SURFACE_LEVEL of its value in the bulk. On a
+lattice of spacing s the field is pi R^2 / (3 s^2) inside and half that at the edge of the
+water's own area (half a row outside the outer centres); SURFACE_LEVEL is its share half a
+spacing further out (the weight's 1D marginal is (16 / 15) R (1 - x^2 / R^2)^(5/2)), so the
+drawn outline stands half a spacing outside the water's area, as the particle view's dots
+do, and a jet one or two particles wide stays one body (looked at: at the edge's own level,
+0.5, the spill's stream breaks into beads). A particle whose own pixel lies below the level
+(spray: a drop of a few, a splash's loose particles) is drawn as a dot over it. The colour
+is the field-weighted mean of the colouring; a thin band inside the outline is lightened,
+as a lit meniscus.
 
 One path for every output: the offscreen frames of GIFs and PNGs, and the window's
 canvas, all come from `Renderer.draw()`, which fills `Renderer.image` (a (W, H) field
@@ -6,10 +19,35 @@ of RGB, origin at the bottom left, as GGUI's canvas.set_image takes it). The win
 strip on the left for its text (`panel_width`), so the text never covers the water.
 """
 
+import math
+
 import numpy as np
 import taichi as ti
 
+from ..config.errors import ConfigError
+
 COLOURINGS = ("speed", "density", "pressure")
+STYLES = ("surface", "particles")  # the first is the default (docs/window.md says why)
+# spacings: the surface view's smoothing radius (the SPH support's). Looked at 2, 2.5 and 3 on
+# the spill's stream and the bucket's splash: wider ones bead a thin jet more (their level is
+# a larger share of the bulk's), and round the splash's sheets off
+SURFACE_REACH = 2.0
+BULK_FIELD = math.pi * SURFACE_REACH**2 / 3.0  # the field inside the water (unit spacing)
+
+
+def surface_level(reach):
+    """The share of the bulk's field half a spacing outside the edge of a half plane of water,
+    for a reach in spacings: the integral from 1 / (2 reach) to 1 of the weight's 1D
+    marginal (16 / 15) (1 - u^2)^(5/2), over its full integral pi / 3 (0.258 at 2)."""
+    u = np.linspace(0.5 / reach, 1.0, 4001)
+    marginal = (16.0 / 15.0) * (1.0 - u * u) ** 2.5
+    return float(np.sum(0.5 * (marginal[1:] + marginal[:-1]) * np.diff(u)) / (math.pi / 3.0))
+
+
+SURFACE_LEVEL = surface_level(SURFACE_REACH)  # where the drawn outline stands
+SURFACE_EDGE = 0.15  # of the level: the contour's antialiased band, either side
+RIM_BAND, RIM_LIGHT = 0.6, 0.22  # the lit band: field up to (1 + band) x level, its blend
+FOAM = (0.92, 0.97, 1.00)  # the palette's white end
 UNITS = {"speed": "m/s", "density": "kg/m^3", "pressure": "Pa"}
 # The colour bar in a strip of its own at the right edge (pictures at least LEGEND_FROM pixels
 # wide): the strip's, the bar's width and its margin in pixels, its span of the height
@@ -28,7 +66,9 @@ class Renderer:
     part right of `panel_width` pixels and, where the picture is wide enough, left of a strip
     that holds the colour bar."""
 
-    def __init__(self, sim, size, panel_width=0):
+    def __init__(self, sim, size, panel_width=0, style=STYLES[0]):
+        if style not in STYLES:
+            raise ConfigError(f"render: {style!r} is not a style: {' or '.join(STYLES)}")
         self.sim = sim  # read through its public API only: scene, spacing, view()
         self.width, self.height = int(size[0]), int(size[1])
         self.panel_width = int(panel_width)
@@ -39,15 +79,37 @@ class Renderer:
         self.offset = ti.Vector(
             [self.panel_width + 0.5 * (view - w * self.scale), 0.5 * (self.height - h * self.scale)]
         )
-        self.radius = max(1.5, 1.1 * sim.spacing * self.scale)  # splat radius, pixels
+        self.radius = max(1.5, 1.1 * sim.spacing * self.scale)  # a dot's radius, pixels
+        # the surface's smoothing radius, pixels (at least a dot's, so coarse pictures stay filled)
+        self.reach = max(self.radius * 1.5, SURFACE_REACH * sim.spacing * self.scale)
+        self.style = style
+        # the surface's field lives on a grid of cells a third of its reach (bilinear between):
+        # a ninth of the pixels' splatting (measured: 8.4 -> ms a frame at 1020 x 540)
+        self.cell = max(1.0, self.reach / 3.0)
+        cells = (int(self.width / self.cell) + 2, int(self.height / self.cell) + 2)
+        self.field = ti.Vector.field(2, ti.f32, shape=cells)  # (weight, weighted colouring)
+        self.columns, self.rows = (
+            self._cells(self.width, cells[0]),
+            self._cells(self.height, cells[1]),
+        )
         self.image = ti.Vector.field(3, ti.f32, shape=(self.width, self.height))
         self.weight = ti.field(ti.f32, shape=(self.width, self.height))
         self.value = ti.field(ti.f32, shape=(self.width, self.height))
         self.background = ti.Vector.field(3, ti.f32, shape=(self.width, self.height))
         self.background.from_numpy(self._background(sim.scene))
+        # the pixels (inclusive) of the domain's box: every frame redraws only these, the
+        # rest of the picture stays the background (and the colour bar, drawn each frame)
+        ox, oy = self.offset[0], self.offset[1]
+        self.first = ti.Vector([max(int(ox), self.panel_width), max(int(oy), 0)])
+        x1 = min(int(math.ceil(ox + w * self.scale)), self.width) - 1
+        y1 = min(int(math.ceil(oy + h * self.scale)), self.height) - 1
+        self.last = ti.Vector([x1, y1])
+        self.box = ((self.first[0], x1 + 1), (self.first[1], y1 + 1))  # its ranges, for ndrange
+        self.image.copy_from(self.background)
         self.colouring = "speed"
         self.scale_range = (0.0, 1.0)  # the colouring's (low, high) of the last draw
         self.sink = None  # (centre (2,) m, radius m) of a drain to draw, or None
+        self.pointer = None  # (centre (2,) m, radius m) of the mouse's reach to draw, or None
         self._labels = None  # ((colouring, range), the legend text's box and coverage)
 
     def _background(self, scene):
@@ -89,38 +151,32 @@ class Renderer:
         view = self.sim.view()
         low, high = view.scales[self.colouring]  # the pressure solver's own scales
         self.scale_range = (low, high)
-        self._splat(
-            view.count,
-            view.x,
-            view.v,
-            view.rho,
-            view.p,
-            COLOURINGS.index(self.colouring),
-            low,
-            high,
-        )
+        colouring = COLOURINGS.index(self.colouring)
+        surface = self.style == "surface"
+        self._water(view.count, view.x, view.v, view.rho, view.p, colouring, low, high, surface)
         shapes = view.shapes
         if shapes is not None and len(shapes):
             self._draw_shapes(np.ascontiguousarray(shapes, np.float32), len(shapes))
-        if self.sink is not None:
-            centre, reach = self.sink
-            self._draw_ring(float(centre[0]), float(centre[1]), float(reach))
+        for ring, colour in ((self.sink, WALL), (self.pointer, LABEL_INK)):
+            if ring is not None:
+                centre, reach = ring
+                self._draw_ring(float(centre[0]), float(centre[1]), float(reach),
+                                ti.Vector(colour))  # fmt: skip
         if self.has_legend:
             self._draw_legend()
         return self.image
 
     @ti.kernel
-    def _draw_ring(self, cx: ti.f32, cy: ti.f32, reach: ti.f32):
-        """A drain: a ring two pixels wide at its reach, in the walls' colour."""
+    def _draw_ring(self, cx: ti.f32, cy: ti.f32, reach: ti.f32, colour: ti.types.vector(3, ti.f32)):
+        """A ring two pixels wide at `reach` of a centre: a drain's (in the walls' colour), the
+        mouse's (in the text's)."""
         centre = ti.Vector([cx, cy]) * self.scale + self.offset
         r = reach * self.scale
-        lo = ti.max(ti.cast(ti.floor(centre - r - 2.0), ti.i32), 0)
-        hi = ti.min(ti.cast(ti.ceil(centre + r + 2.0), ti.i32),
-                    ti.Vector([self.width - 1, self.height - 1]))  # fmt: skip
+        lo, hi = self._box(centre, r + 2.0)
         for a, b in ti.ndrange((lo[0], hi[0] + 1), (lo[1], hi[1] + 1)):
             d = (ti.Vector([a, b]) + 0.5 - centre).norm()
-            if ti.abs(d - r) <= 1.0 and a >= self.panel_width:
-                self.image[a, b] = ti.Vector(WALL)
+            if ti.abs(d - r) <= 1.0:
+                self.image[a, b] = colour
 
     def legend(self):
         """What the colours mean: 'speed 0 to 2.43 m/s' (the last draw's range; the palette
@@ -150,23 +206,23 @@ class Renderer:
         for k in range(count):
             centre = ti.Vector([shapes[k, 1], shapes[k, 2]]) * self.scale + self.offset
             angle, half = shapes[k, 3], ti.Vector([shapes[k, 4], shapes[k, 5]]) * self.scale
-            reach = half.norm() + 1.0
             colour = ti.Vector(WALL)
             if shapes[k, 6] > 0.5:
                 colour = ti.Vector(BODY)
-            lo = ti.max(ti.cast(ti.floor(centre - reach), ti.i32), 0)
-            hi = ti.min(
-                ti.cast(ti.ceil(centre + reach), ti.i32),
-                ti.Vector([self.width - 1, self.height - 1]),
-            )
             c, s = ti.cos(angle), ti.sin(angle)
+            # the turned box's axis-aligned extent (a disc's: its radius), a pixel over
+            reach = ti.Vector([ti.abs(c) * half[0] + ti.abs(s) * half[1],
+                               ti.abs(s) * half[0] + ti.abs(c) * half[1]]) + 1.0  # fmt: skip
+            if shapes[k, 0] > 0.5:
+                reach = ti.Vector([half[0], half[0]]) + 1.0
+            lo, hi = self._box(centre, reach)
             for a, b in ti.ndrange((lo[0], hi[0] + 1), (lo[1], hi[1] + 1)):
                 r = ti.Vector([a, b]) + 0.5 - centre
                 q = ti.Vector([c * r[0] + s * r[1], -s * r[0] + c * r[1]])
                 inside = ti.abs(q[0]) <= half[0] and ti.abs(q[1]) <= half[1]
                 if shapes[k, 0] > 0.5:
                     inside = r.norm() <= half[0]
-                if inside and a >= self.panel_width:
+                if inside:
                     self.image[a, b] = colour
 
     def frame(self):
@@ -220,7 +276,7 @@ class Renderer:
         return box, coverage[box[0] : box[1], box[2] : box[3]]
 
     @ti.kernel
-    def _splat(
+    def _water(
         self,
         n: ti.i32,
         x: ti.template(),
@@ -230,41 +286,136 @@ class Renderer:
         colouring: ti.i32,
         low: ti.f32,
         high: ti.f32,
+        surface: ti.template(),
     ):
-        for i, j in self.weight:
-            self.weight[i, j] = 0.0
-            self.value[i, j] = 0.0
-        r = self.radius
-        for p in range(n):
-            centre = x[p] * self.scale + self.offset
-            q = v[p].norm()
-            if colouring == 1:
-                q = rho[p]
-            elif colouring == 2:
-                q = pressure[p]
-            q = ti.math.clamp((q - low) / (high - low), 0.0, 1.0)
-            lo = ti.max(ti.cast(ti.floor(centre - r), ti.i32), 0)
-            hi = ti.min(
-                ti.cast(ti.ceil(centre + r), ti.i32), ti.Vector([self.width - 1, self.height - 1])
-            )
-            for a, b in ti.ndrange((lo[0], hi[0] + 1), (lo[1], hi[1] + 1)):
-                d2 = ((ti.Vector([a, b]) + 0.5 - centre) ** 2).sum() / (r * r)
-                if d2 < 1.0:
-                    k = (1.0 - d2) ** 2
-                    self.weight[a, b] += k
-                    self.value[a, b] += k * q
-        for i, j in self.image:
+        """The water, as one body (`_body`) or as dots (`_dots`): one kernel, compiled once per
+        view."""
+        if ti.static(surface):
+            self._body(n, x, v, rho, pressure, colouring, low, high)
+        else:
+            self._dots(n, x, v, rho, pressure, colouring, low, high)
+
+    @ti.func
+    def _dots(self, n, x, v, rho, pressure, colouring, low, high):
+        """The particle view: a soft disc a particle."""
+        self._accumulate(n, x, v, rho, pressure, colouring, low, high, self.radius)
+        for i, j in ti.ndrange(*self.box):
             w = self.weight[i, j]
             alpha = ti.math.smoothstep(0.25, 0.7, w)
             q = self.value[i, j] / ti.max(w, 1e-6)
             self.image[i, j] = ti.math.mix(self.background[i, j], self._palette(q), alpha)
 
     @ti.func
+    def _accumulate(self, n, x, v, rho, pressure, colouring, low, high, r):
+        """weight = sum_p (1 - d^2 / r^2)^2 over the particles within r (pixels) of each pixel,
+        value = the same sum of their colouring."""
+        for i, j in ti.ndrange(*self.box):
+            self.weight[i, j] = 0.0
+            self.value[i, j] = 0.0
+        for p in range(n):
+            centre = x[p] * self.scale + self.offset
+            q = self._quantity(p, v, rho, pressure, colouring, low, high)
+            lo, hi = self._box(centre, r)
+            for a, b in ti.ndrange((lo[0], hi[0] + 1), (lo[1], hi[1] + 1)):
+                d2 = ((ti.Vector([a, b]) + 0.5 - centre) ** 2).sum() / (r * r)
+                if d2 < 1.0:
+                    k = (1.0 - d2) ** 2
+                    self.weight[a, b] += k
+                    self.value[a, b] += k * q
+
+    @ti.func
+    def _quantity(self, p, v, rho, pressure, colouring, low, high):
+        """Particle p's colouring in [0, 1] of its (low, high) scale."""
+        q = v[p].norm()
+        if colouring == 1:
+            q = rho[p]
+        elif colouring == 2:
+            q = pressure[p]
+        return ti.math.clamp((q - low) / (high - low), 0.0, 1.0)
+
+    @ti.func
+    def _box(self, centre, r):
+        """The pixels (lo, hi) inclusive within r of centre, clipped to the domain's box."""
+        lo = ti.max(ti.cast(ti.floor(centre - r), ti.i32), self.first)
+        hi = ti.min(ti.cast(ti.ceil(centre + r), ti.i32), self.last)
+        return lo, hi
+
+    @ti.func
+    def _body(self, n, x, v, rho, pressure, colouring, low, high):
+        """The surface view (the module's docstring): the field on the coarse grid, the body
+        where its bilinear sample passes the level, then the spray."""
+        for u, w in self.field:
+            self.field[u, w] = ti.Vector([0.0, 0.0])
+        r, cell = self.reach, self.cell
+        for p in range(n):
+            centre = (x[p] * self.scale + self.offset) / cell  # in cells
+            q = self._quantity(p, v, rho, pressure, colouring, low, high)
+            reach = r / cell
+            lo = ti.max(ti.cast(ti.floor(centre - reach), ti.i32), 0)
+            hi = ti.min(ti.cast(ti.ceil(centre + reach), ti.i32), ti.Vector(self.field.shape) - 1)
+            for a, b in ti.ndrange((lo[0], hi[0] + 1), (lo[1], hi[1] + 1)):
+                d2 = ((ti.Vector([a, b]) + 0.5 - centre) ** 2).sum() / (reach * reach)
+                if d2 < 1.0:
+                    k = (1.0 - d2) ** 2
+                    self.field[a, b] += ti.Vector([k, k * q])
+        level = SURFACE_LEVEL * BULK_FIELD
+        for i, j in ti.ndrange(*self.box):
+            u, w = self.columns[0][i], self.rows[0][j]
+            colour = self.background[i, j]
+            near = ti.max(self.field[u, w][0], self.field[u + 1, w][0],
+                          self.field[u, w + 1][0], self.field[u + 1, w + 1][0])  # fmt: skip
+            if near > (1.0 - SURFACE_EDGE) * level:  # else no water here: most of a picture
+                f = self._bilinear(u, w, self.columns[1][i], self.rows[1][j])
+                alpha = ti.math.smoothstep(
+                    (1.0 - SURFACE_EDGE) * level, (1.0 + SURFACE_EDGE) * level, f[0]
+                )
+                rim = 1.0 - ti.math.smoothstep(level, (1.0 + RIM_BAND) * level, f[0])
+                water = ti.math.mix(self._palette(f[1] / f[0]), ti.Vector(FOAM), RIM_LIGHT * rim)
+                colour = ti.math.mix(colour, water, alpha)
+            self.image[i, j] = colour
+        dot = self.radius
+        for p in range(n):  # spray: particles outside the drawn body, as dots
+            centre = x[p] * self.scale + self.offset
+            if self._sample(centre)[0] < level:
+                colour = self._palette(self._quantity(p, v, rho, pressure, colouring, low, high))
+                lo, hi = self._box(centre, dot)
+                for a, b in ti.ndrange((lo[0], hi[0] + 1), (lo[1], hi[1] + 1)):
+                    d2 = ((ti.Vector([a, b]) + 0.5 - centre) ** 2).sum() / (dot * dot)
+                    if d2 < 1.0:
+                        k = ti.math.smoothstep(0.0, 0.5, 1.0 - d2)
+                        self.image[a, b] = ti.math.mix(self.image[a, b], colour, k)
+
+    @ti.func
+    def _sample(self, pixel):
+        """The coarse field (weight, weighted colouring) at a pixel position, bilinear."""
+        g = pixel / self.cell - 0.5
+        base = ti.math.clamp(ti.cast(ti.floor(g), ti.i32), 0, ti.Vector(self.field.shape) - 2)
+        t = ti.math.clamp(g - base, 0.0, 1.0)
+        return self._bilinear(base[0], base[1], t[0], t[1])
+
+    @ti.func
+    def _bilinear(self, u, w, s, t):
+        """The field between cells (u, w) and (u + 1, w + 1) at fractions (s, t)."""
+        f0 = ti.math.mix(self.field[u, w], self.field[u + 1, w], s)
+        f1 = ti.math.mix(self.field[u, w + 1], self.field[u + 1, w + 1], s)
+        return ti.math.mix(f0, f1, t)
+
+    def _cells(self, pixels, cells):
+        """Per pixel centre along one axis, its coarse cell (the lower of the two it lies
+        between) and its fraction of the way to the next: the bilinear sampling's, separable."""
+        g = (np.arange(pixels) + 0.5) / self.cell - 0.5
+        base = np.clip(np.floor(g), 0, cells - 2).astype(np.int32)
+        at = (ti.field(ti.i32, shape=pixels), ti.field(ti.f32, shape=pixels))
+        at[0].from_numpy(base)
+        at[1].from_numpy(np.clip(g - base, 0.0, 1.0).astype(np.float32))
+        return at
+
+    @ti.func
     def _palette(self, q):
         """Deep blue (slow, rest) through bright cyan to white foam (fast, high)."""
         deep = ti.Vector([0.05, 0.22, 0.60])
         cyan = ti.Vector([0.20, 0.65, 0.95])
-        foam = ti.Vector([0.92, 0.97, 1.00])
+        foam = ti.Vector(FOAM)
         c = ti.math.mix(deep, cyan, ti.min(q * 2.0, 1.0))
         if q > 0.5:
             c = ti.math.mix(cyan, foam, (q - 0.5) * 2.0)

@@ -17,6 +17,7 @@ from ..core.neighbours import NeighbourList
 from ..core.particles import BoundaryParticles, FluidParticles
 from ..core.stepper import Stepper
 from ..forces.base import ForceSet
+from ..forces.pointer import PointerForce
 
 # A list holds this many times a lattice's neighbours within its reach, plus a few: room for
 # water compressed to the divergence limit (1.5 rho0) and the clustering of a splash.
@@ -81,6 +82,8 @@ class Methods:
     def __init__(self, context):
         self.context = context
         self.always_on = tuple(method(context) for method in registry.ALWAYS_ON)
+        # the mouse's hand (Simulation.set_pointer), one instance in every ForceSet
+        (self.pointer,) = (f for f in self.always_on if isinstance(f, PointerForce))
         self._steppers, self._models, self._force_sets = {}, {}, {}
 
     def stepper(self, params):

@@ -32,11 +32,28 @@ from .pouring import JET_SPEED, Pouring, check_box_room, free_points
 # Steps per launch at most, so that Ctrl-C and the window get their turn.
 BATCH_STEPS = 2000
 SINK_RADIUS = 4.0  # spacings: a drain's reach (set_sink)
+# of the domain's shorter side: the mouse's reach (set_pointer), the same size on every screen
+POINTER_REACH = 0.06
+POINTER_MODES = ("pull", "push")
 
 
 def sink_reach(spacing, radius=None):
     """A drain's reach in m: `radius`, or SINK_RADIUS spacings where it is None."""
     return SINK_RADIUS * spacing if radius is None else float(radius)
+
+
+def pointer_state(domain, centre, mode, velocity=(0.0, 0.0), radius=None):
+    """(mode, centre (2,) m, velocity (2,) m/s, reach m) of the mouse's hand, checked: the
+    reach is `radius`, or POINTER_REACH of the domain's shorter side."""
+    if mode not in POINTER_MODES:
+        raise ConfigError(f"pointer: mode {mode!r} must be one of {', '.join(POINTER_MODES)}")
+    reach = POINTER_REACH * min(domain) if radius is None else float(radius)
+    centre = np.asarray(centre, np.float64).reshape(2)
+    velocity = np.asarray(velocity, np.float64).reshape(2)
+    if not (math.isfinite(reach) and reach > 0.0 and np.isfinite([*centre, *velocity]).all()):
+        raise ConfigError(f"pointer: centre {tuple(centre)}, velocity {tuple(velocity)} and "
+                          f"radius {reach:g} must be finite, the radius above 0")  # fmt: skip
+    return mode, centre, velocity, reach
 
 
 @dataclass(frozen=True)
@@ -130,6 +147,8 @@ class Simulation:
         self._context.stats.restart(self.max_speed, self.max_acceleration)
         self._pouring = Pouring(self.scene, self.spacing)
         self._sink, self.drained = None, 0  # set_sink's drain, and the particles it took
+        self._pointer = None  # set_pointer's (mode, centre, velocity, reach)
+        self._methods.pointer.aim(None)
         self._warned_fixed_step = False
         self._solver.activate()
         self._solver.start(start.start_x, self.params)
@@ -365,6 +384,23 @@ class Simulation:
     def sink(self):
         """(centre (2,) m, radius m) of the drain, or None."""
         return self._sink
+
+    def set_pointer(self, centre, mode="pull", velocity=(0.0, 0.0), radius=None):
+        """The mouse's hand (forces/pointer.py): from the next step on, the water within
+        `radius` (m; POINTER_REACH of the domain's shorter side by default) of `centre` (m) is
+        pulled along with the pointer moving at `velocity` (m/s) and towards it ("pull"), or
+        pushed away from it ("push"), with a bounded force; None takes it away (so does
+        `reset`)."""
+        if centre is None:
+            self._pointer = None
+            self._methods.pointer.aim(None)
+            return
+        self._pointer = pointer_state(self.scene.domain, centre, mode, velocity, radius)
+        self._methods.pointer.aim(*self._pointer)
+
+    def pointer(self):
+        """(mode, centre (2,) m, velocity (2,) m/s, radius m) of the mouse's hand, or None."""
+        return self._pointer
 
     def _drain(self):
         """The sink takes out the water within its reach; returns how many went."""

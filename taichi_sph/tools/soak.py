@@ -7,8 +7,10 @@ random place over the water's box, every three seconds a parameter raised, then 
 again, the next one each time, and in a scene with a [[motion]] (the bucket) every four
 seconds the bucket tipped right for a second and, half a second later, back for a second
 with the held ] and [, every five seconds from the first a box dropped with b from above
-the water (one of the window's three spare boxes, where it fits), and every six seconds from
-0.75 s a drain put with x on a particle picked at random, for a second and a half.
+the water (one of the window's three spare boxes, where it fits), every six seconds from
+0.75 s a drain put with x on a particle picked at random, for a second and a half, and every
+seven seconds from 3 s the mouse: a left drag that stirs for two seconds in circles about a
+particle picked at random (`Stir`), then a right drag that pushes at another for half a second.
 After every frame no particle may be outside the domain or inside a wall, a moving one
 included; a SimulationDiverged (the window would pause on it) fails the run.
 """
@@ -29,6 +31,62 @@ from ..simulation import Simulation
 from ..simulation.pouring import shape_distance
 
 FRAME = 1.0 / 30.0  # simulated seconds a frame covers, as the window's at real time
+STIR_RADIUS = 0.08  # of the domain's shorter side: the circle a stirring drag goes round
+STIR_TURNS = 1.0  # a second
+
+
+class Stir:
+    """A left drag (LMB held) going round a circle of STIR_RADIUS about `centre` (m) at
+    STIR_TURNS a second from simulated time `start`, as a hand stirring would."""
+
+    def __init__(self, controller, centre, start):
+        self.controller, self.centre, self.start = controller, np.asarray(centre), start
+        self.radius = STIR_RADIUS * min(controller.sim.scene.domain)
+
+    def point(self, now):
+        """Where the pointer is at simulated time `now` (m, inside the domain)."""
+        a = 2.0 * math.pi * STIR_TURNS * (now - self.start)
+        point = self.centre + self.radius * np.array([math.cos(a), math.sin(a)])
+        return np.clip(point, 0.0, self.controller.sim.scene.domain)
+
+    def direction(self, now):
+        """The unit vector the pointer moves along at `now` (the circle's tangent)."""
+        a = 2.0 * math.pi * STIR_TURNS * (now - self.start)
+        return np.array([-math.sin(a), math.cos(a)])
+
+    def cursor(self, now):
+        """The pointer at `now` as window fractions."""
+        return self.controller.renderer.window_point(self.point(now))
+
+
+@dataclass
+class StirReport:
+    seconds: float  # simulated, held
+    diverged: str | None
+    leaked: int  # the most particles outside the domain or in a wall after any frame
+    # m/s: the water within the hand's reach, its velocity along the pointer's motion, the
+    # mean over the frames where there was any (the pointer moves at 2 pi STIR_RADIUS x the
+    # domain's shorter side x STIR_TURNS)
+    following: float
+
+
+def stir(controller, seconds, centre=None):
+    """Hold a stirring drag (`Stir`, about the water's centre by default) for `seconds` of
+    simulated time, frame by frame as the window would, then let go; a StirReport."""
+    sim = controller.sim
+    centre = sim.state()["x"].mean(axis=0) if centre is None else centre
+    hand, start = Stir(controller, centre, sim.time), sim.time
+    worst, along = 0, []
+    while sim.time < start + seconds - 1e-9 and not controller.diverged:
+        controller.hold({"LMB"}, hand.cursor(sim.time))
+        controller.advance_time(FRAME, 100_000)
+        worst = max(worst, leaked(sim))
+        state, pointer = sim.state(), sim.pointer()
+        near = np.hypot(*(state["x"] - hand.point(sim.time)).T) < (pointer or (0, 0, 0, 0))[3]
+        if near.any():
+            along.append(float(np.mean(state["v"][near] @ hand.direction(sim.time))))
+    controller.hold(set())
+    return StirReport(sim.time - start, controller.diverged, worst, float(np.mean(along or [0])))
 
 
 @dataclass
@@ -42,6 +100,7 @@ class SoakReport:
     tunes: int
     tilts: int
     boxes: int
+    stirs: int
     drained: int
     leaked: int
     diverged: str | None
@@ -60,7 +119,7 @@ class SoakReport:
             f"{self.steps} steps, "
             f"{self.particles} particles, {self.drops} drops, {self.switches} model switches, "
             f"{self.tunes} parameter changes, {self.tilts} tilts, {self.boxes} boxes dropped, "
-            f"{self.drained} particles drained: "
+            f"{self.stirs} stirs, {self.drained} particles drained: "
             f"{verdict}"
         )
 
@@ -91,8 +150,9 @@ def run(solver=None, seconds=60.0, seed=1, scene="bucket", particles=None, quiet
     renderer = Renderer(sim, (160, 120))
     controller = Controller(sim, renderer)
     rng = np.random.default_rng(seed)
-    counts = {"drops": 0, "switches": 0, "tunes": 0, "tilts": 0, "boxes": 0}
+    counts = {"drops": 0, "switches": 0, "tunes": 0, "tilts": 0, "boxes": 0, "stirs": 0}
     failure, worst_leak, started = None, 0, time.perf_counter()
+    hand = {"stir": None, "push": None}
     with (
         redirect_stdout(io.StringIO()) if quiet else nullcontext()
     ):  # the controller's one line an action
@@ -104,7 +164,7 @@ def run(solver=None, seconds=60.0, seed=1, scene="bucket", particles=None, quiet
             if controller.diverged:
                 failure = controller.diverged
                 break
-            _act(controller, rng, before, sim.time, counts)
+            _act(controller, rng, before, sim.time, counts, hand)
             worst_leak = max(worst_leak, leaked(sim))
     return SoakReport(
         solver,
@@ -116,6 +176,7 @@ def run(solver=None, seconds=60.0, seed=1, scene="bucket", particles=None, quiet
         counts["tunes"],
         counts["tilts"],
         counts["boxes"],
+        counts["stirs"],
         sim.drained,
         worst_leak,
         failure,
@@ -129,8 +190,9 @@ def _random_particle(controller, rng):
     return x[rng.integers(len(x))]
 
 
-def _act(controller, rng, before, now, counts):
-    """The keys due between simulated times `before` and `now`."""
+def _act(controller, rng, before, now, counts, hand):
+    """The keys due between simulated times `before` and `now`; `hand` holds the mouse's
+    drag in progress ({"stir": a Stir or None, "push": window fractions or None})."""
 
     def due(period, phase=0.0):
         return math.floor((now - phase) / period) > math.floor((before - phase) / period)
@@ -155,9 +217,22 @@ def _act(controller, rng, before, now, counts):
     if due(6.0, 0.75) or due(6.0, 2.25):  # a drain on at a random particle, off 1.5 s later
         point = _random_particle(controller, rng)
         controller.press("x", cursor=controller.renderer.window_point(point))
+    held, cursor = set(), None
     if controller.sim.scene.motions:  # tip right for a second, then back, every 4 s
         phase = now % 4.0
         held = {"]"} if phase < 1.0 else ({"["} if 1.5 <= phase < 2.5 else set())
         if due(4.0):
             counts["tilts"] += 1
-        controller.hold(held)
+    if due(7.0, 3.0):  # stir for 2 s about a random particle, then push at another
+        counts["stirs"] += 1
+        hand["stir"] = Stir(controller, _random_particle(controller, rng), now)
+    if due(7.0, 5.0):
+        hand["stir"] = None
+        hand["push"] = controller.renderer.window_point(_random_particle(controller, rng))
+    if due(7.0, 5.5):
+        hand["push"] = None
+    if hand["stir"] is not None:
+        held, cursor = held | {"LMB"}, hand["stir"].cursor(now)
+    elif hand["push"] is not None:
+        held, cursor = held | {"RMB"}, hand["push"]
+    controller.hold(held, cursor)

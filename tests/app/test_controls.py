@@ -85,7 +85,7 @@ def test_r_resets_time_and_particles(controller, capsys):
     assert lines(capsys)[-1] == "reset"
 
 
-def test_d_and_a_click_drop_a_disc_at_the_mouse(controller, capsys):
+def test_d_drops_a_disc_at_the_mouse_and_a_click_does_not(controller, capsys):
     sim = controller.sim
     start = sim.particle_count
     controller.press("d", cursor=EMPTY_SPOTS[0])
@@ -97,7 +97,9 @@ def test_d_and_a_click_drop_a_disc_at_the_mouse(controller, capsys):
         abs(centre[0] - 0.40) < 0.01 and abs(centre[1] - 0.30) < 0.01
     )  # 100 px per metre, no offset
     assert lines(capsys) == [f"drop: {dropped} particles at (0.40, 0.30)"]
-    controller.press("LMB", cursor=EMPTY_SPOTS[1])
+    assert controller.press("LMB", cursor=EMPTY_SPOTS[1]) is False  # the left button stirs
+    assert sim.particle_count == start + dropped
+    controller.press("d", cursor=EMPTY_SPOTS[1])
     assert sim.particle_count == start + 2 * dropped
     controller.press("d", cursor=EMPTY_SPOTS[1])  # the same place again: no room left there
     assert sim.particle_count == start + 2 * dropped
@@ -316,7 +318,7 @@ def test_the_panel_shows_the_load_on_the_walls_and_solids(controller):
     assert load_line(bucket) == "load on solids 1360 N/m, walls 10"
 
 
-def test_a_right_drag_turns_the_bucket_after_the_pointer(ti_cpu, tmp_path, capsys):
+def test_a_shift_drag_turns_the_bucket_after_the_pointer(ti_cpu, tmp_path, capsys):
     """Pressed at a point up and right of the bucket and dragged 20 degrees clockwise about
     its pivots' midpoint, the bucket turns clockwise at its key rate and stops near -20
     degrees (it eases out over TILT_RAMP); let go, it stays."""
@@ -336,9 +338,9 @@ def test_a_right_drag_turns_the_bucket_after_the_pointer(ti_cpu, tmp_path, capsy
         a = math.radians(degrees)
         return renderer.window_point(centre + 0.5 * np.array([math.cos(a), math.sin(a)]))
 
-    controller.hold({"RMB"}, cursor(60.0))
+    controller.hold({"RMB", "Shift"}, cursor(60.0))
     for _ in range(40):
-        controller.hold({"RMB"}, cursor(40.0))
+        controller.hold({"RMB", "Shift"}, cursor(40.0))
         sim.advance(0.05)
     angle = math.degrees(sim.shapes()[0][3])
     assert angle == pytest.approx(-20.0, abs=2.5)
@@ -350,3 +352,46 @@ def test_a_right_drag_turns_the_bucket_after_the_pointer(ti_cpu, tmp_path, capsy
     sim.advance(0.3)
     assert math.degrees(sim.shapes()[0][3]) == pytest.approx(angle, abs=1.0)
     assert controller.drag is None
+
+
+def test_a_held_left_button_stirs_the_right_pushes_and_letting_go_stops(controller, capsys):
+    """The left button held over the scene pulls the water along with the pointer (its
+    velocity over the simulated time between frames), the right pushes; the ring is drawn
+    while a button is held; one line when the hand starts, changes or stops."""
+    import numpy as np
+
+    sim, renderer = controller.sim, controller.renderer
+    controller.hold({"LMB"}, EMPTY_SPOTS[0])
+    mode, centre, velocity, reach = sim.pointer()
+    assert mode == "pull" and np.allclose(centre, (0.40, 0.30)) and not velocity.any()
+    assert reach == pytest.approx(0.06 * min(sim.scene.domain))
+    assert renderer.pointer[1] == reach
+    sim.advance(0.01)
+    controller.hold({"LMB"}, EMPTY_SPOTS[1])  # 0.25 m to the right in the simulated 0.01 s
+    mode, centre, velocity, _ = sim.pointer()
+    assert np.allclose(centre, (0.65, 0.30)) and velocity == pytest.approx((0.25 / 0.01, 0.0))
+    controller.hold({"RMB"}, EMPTY_SPOTS[1])
+    assert sim.pointer()[0] == "push"
+    controller.hold(set(), EMPTY_SPOTS[1])
+    assert sim.pointer() is None and renderer.pointer is None
+    assert lines(capsys) == [
+        "mouse: stir at (0.40, 0.30) m",
+        "mouse: push at (0.65, 0.30) m",
+        "mouse: off",
+    ]
+    controller.hold({"LMB", "Shift"}, EMPTY_SPOTS[0])  # no [[motion]] here: Shift stirs too
+    assert sim.pointer()[0] == "pull"
+    controller.press("r")
+    assert sim.pointer() is None and renderer.pointer is None
+
+
+def test_w_switches_how_the_water_is_drawn(controller, capsys):
+    from taichi_sph.io.render import STYLES
+
+    renderer = controller.renderer
+    first = renderer.style
+    controller.press("w")
+    assert renderer.style != first and renderer.style in STYLES
+    assert lines(capsys) == [f"draw: {renderer.style}"]
+    controller.press("w")
+    assert renderer.style == first

@@ -41,11 +41,16 @@ def test_q_quits_and_h_shows_the_help(world, capsys):
     assert said[:2] == ["help: on", "quit"] and out[-1].startswith("stats (whole run")
 
 
-def test_a_click_drops_water_where_the_mouse_is(world):
+def test_d_drops_water_where_the_mouse_is_and_a_held_button_stirs(world, capsys):
+    """In the running loop: d at the mouse drops a disc; then the left button held from
+    frame 2 sets the hand at the pointer, and letting go at frame 4 takes it away."""
     sim, renderer = world
     start = sim.particle_count
-    run(sim, renderer, "test", window=FakeWindow(frames=3, script={1: [("LMB", (0.6, 0.6))]}))
+    window = FakeWindow(frames=6, script={1: [("d", (0.6, 0.6))]}, holds={2: ["LMB"], 4: []})
+    run(sim, renderer, "test", window=window)
     assert sim.particle_count > start + 50
+    out = capsys.readouterr().out
+    assert "mouse: stir at (" in out and "mouse: off" in out and sim.pointer() is None
 
 
 def test_the_pacer_fits_steps_into_the_frame_budget_and_says_how_real_time_it_is():
