@@ -31,6 +31,9 @@ from ..simulation.simulation import pointer_state, sink_reach
 # what an advance reports back, besides the particles (Simulation's own attributes)
 FIELDS = ("x", "v", "rho", "p")  # the particles' arrays in the shared block, in its order
 MIRRORED = ("time", "steps", "dt", "binding_limit", "particle_count", "max_speed", "drained")
+# calls the worker takes without an answer: sent every frame while a button is held, an owed
+# answer would hold back the window's upload of the particles (which waits for an idle worker)
+UNANSWERED = ("set_pointer",)
 STARTUP_SECONDS = 600.0  # the worker builds its Simulation (compiles) before it answers
 
 
@@ -72,6 +75,9 @@ def _serve(connection, scene, arch):
             name, args = connection.recv()
             if name == "stop":
                 break
+            if name in UNANSWERED:  # checked in the window already; nothing to publish
+                getattr(sim, name)(*args)
+                continue
             try:
                 if name == "advance":
                     sim.advance(*args)
@@ -242,9 +248,11 @@ class RemoteSimulation:
         return result, advanced
 
     def _post(self, name, *args, kind="command"):
-        """Send a call without waiting: the worker takes calls in order."""
+        """Send a call without waiting: the worker takes calls in order (and answers them,
+        but the UNANSWERED)."""
         self._connection.send((name, args))
-        self._replies.append(kind)
+        if name not in UNANSWERED:
+            self._replies.append(kind)
 
     def _call(self, name, *args):
         """A call whose answer the caller needs: waits for everything owed before it."""

@@ -82,6 +82,29 @@ def test_a_drain_reaches_the_worker_and_its_count_comes_back(remote):
     assert remote.sink() is None
 
 
+def test_a_held_push_reaches_the_water_and_the_window_keeps_getting_pictures(remote):
+    """set_pointer, sent every frame while a button is held, is checked and remembered here
+    and taken there without an answer: an owed answer each frame held back every upload of
+    the particles, and the window's picture froze while a button was held (0 new pictures
+    in 0.3 s; now most frames)."""
+    remote.reset()
+    remote.coefficients()
+    centre = np.array([0.1, 0.1])  # in the dam break's column
+    with pytest.raises(ConfigError, match="mode 'grab'"):
+        remote.set_pointer(centre, "grab")
+    last, frames, pictures = remote.view().x.to_numpy(), 0, 0
+    while remote.time < 0.3 and frames < 2000:
+        remote.set_pointer(centre, "push")
+        remote.advance(1 / 60)  # a frame's, uploaded whenever the worker is idle
+        x = remote.view().x.to_numpy()
+        frames, pictures, last = frames + 1, pictures + (not np.array_equal(x, last)), x
+        time.sleep(0.002)
+    assert remote.pointer()[0] == "push" and remote.time >= 0.3
+    assert pictures >= 10, (pictures, frames)
+    remote.set_pointer(None)
+    assert remote.pointer() is None
+
+
 def test_a_divergence_in_the_worker_reaches_the_window(remote):
     remote.reset()
     remote.set_param("time_step", 0.02)  # far above the acoustic limit
