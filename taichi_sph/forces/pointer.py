@@ -20,10 +20,10 @@ the drop's 6 mm), so a drag is as strong in every scene for the size it looks on
 
 Bounded: |a_i| <= GAIN A and the drag's target speed <= V; a particle leaves the push's disc no
 faster than sqrt(GAIN A R) = 2 V. While the hand acts the step is held to the body-force
-limit of that bound, 0.25 sqrt(h / (GAIN A)) (Monaghan 1992, as core/timestep.py's; 2.3 ms in
-the bucket and the drop), known before the step (the measured acceleration is the last
-step's: a drop with no other force would otherwise take an unlimited first step), and the
-drag, explicit, is stable while dt < 2 PULL_TIME.
+limit of that bound, 0.25 sqrt(h / (GAIN A)) (Monaghan 1992, as core/timestep.py's; 2.3 ms
+in the drop, 1.5 ms in the window's bucket by its panel), known before the step (the
+measured acceleration is the last step's: a drop with no other force would otherwise take
+an unlimited first step), and the drag, explicit, is stable while dt < 2 PULL_TIME.
 """
 
 import taichi as ti
