@@ -138,7 +138,6 @@ class Controller:
             if self.hand is not None:
                 self.hand = None
                 self.sim.set_pointer(None)
-                self.renderer.pointer = None
                 self.say("mouse: off")
             return
         point, now = np.asarray(point, np.float64), self.sim.time
@@ -150,7 +149,6 @@ class Controller:
                      f"({point[0]:.2f}, {point[1]:.2f}) m")  # fmt: skip
         self.hand = (mode, point, now)
         self.sim.set_pointer(point, mode, velocity)
-        self.renderer.pointer = (point, self.sim.pointer()[3])
 
     def _tilt(self, keys, turning):
         """[ or ] held tips the moving solids; a Shift drag turns them after the pointer."""
@@ -202,7 +200,6 @@ class Controller:
         or, where there is one, none."""
         if self.sim.sink() is not None:
             self.sim.set_sink(None)
-            self.renderer.sink = None
             self.say(f"drain: off ({self.sim.drained} particles taken out)")
             return
         point = self.renderer.domain_point(self.cursor)
@@ -210,7 +207,6 @@ class Controller:
             self.say("drain: point at the scene")
             return
         self.sim.set_sink(point)
-        self.renderer.sink = self.sim.sink()
         self.say(f"drain: on at ({point[0]:.2f}, {point[1]:.2f}) m")
 
     # --- time -------------------------------------------------------------------------
@@ -306,7 +302,6 @@ class Controller:
 
     def reset(self):
         self.sim.reset()
-        self.renderer.sink = self.renderer.pointer = None  # reset takes the drain away too
         self.hand = None
         self.paused, self.diverged = False, None
         self.next_capture = 0.0

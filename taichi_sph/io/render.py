@@ -69,7 +69,9 @@ class Renderer:
     def __init__(self, sim, size, panel_width=0, style=STYLES[0]):
         if style not in STYLES:
             raise ConfigError(f"render: {style!r} is not a style: {' or '.join(STYLES)}")
-        self.sim = sim  # read through its public API only: scene, spacing, view()
+        self.sim = (
+            sim  # read through its public API only: scene, spacing, view(), sink(), pointer()
+        )
         self.width, self.height = int(size[0]), int(size[1])
         self.panel_width = int(panel_width)
         w, h = sim.scene.domain
@@ -108,8 +110,6 @@ class Renderer:
         self.image.copy_from(self.background)
         self.colouring = "speed"
         self.scale_range = (0.0, 1.0)  # the colouring's (low, high) of the last draw
-        self.sink = None  # (centre (2,) m, radius m) of a drain to draw, or None
-        self.pointer = None  # (centre (2,) m, radius m) of the mouse's reach to draw, or None
         self._labels = None  # ((colouring, range), the legend text's box and coverage)
 
     def _background(self, scene):
@@ -157,14 +157,18 @@ class Renderer:
         shapes = view.shapes
         if shapes is not None and len(shapes):
             self._draw_shapes(np.ascontiguousarray(shapes, np.float32), len(shapes))
-        for ring, colour in ((self.sink, WALL), (self.pointer, LABEL_INK)):
-            if ring is not None:
-                centre, reach = ring
-                self._draw_ring(float(centre[0]), float(centre[1]), float(reach),
-                                ti.Vector(colour))  # fmt: skip
+        for centre, reach, colour in self.rings():
+            self._draw_ring(float(centre[0]), float(centre[1]), float(reach), ti.Vector(colour))
         if self.has_legend:
             self._draw_legend()
         return self.image
+
+    def rings(self):
+        """The rings to draw, [(centre (2,) m, radius m, colour)]: the simulation's drain (in
+        the walls' colour) and the mouse's reach while a hand acts (in the text's)."""
+        sink, hand = self.sim.sink(), self.sim.pointer()
+        out = [] if sink is None else [(sink[0], sink[1], WALL)]
+        return out if hand is None else [*out, (hand[1], hand[3], LABEL_INK)]
 
     @ti.kernel
     def _draw_ring(self, cx: ti.f32, cy: ti.f32, reach: ti.f32, colour: ti.types.vector(3, ti.f32)):

@@ -135,12 +135,12 @@ def test_x_puts_a_drain_at_the_mouse_that_takes_the_water_out(controller, capsys
     count = sim.particle_count
     controller.press("x", cursor=(0.15, 0.5))
     assert lines(capsys) == ["drain: on at (0.15, 0.30) m"]
-    assert renderer.sink is not None and sim.sink()[1] == pytest.approx(4 * sim.spacing)
+    assert len(renderer.rings()) == 1 and sim.sink()[1] == pytest.approx(4 * sim.spacing)
     controller.advance(5)
     assert sim.drained > 0 and sim.particle_count == count - sim.drained
     controller.press("x")
     assert lines(capsys) == [f"drain: off ({sim.drained} particles taken out)"]
-    assert sim.sink() is None and renderer.sink is None
+    assert sim.sink() is None and renderer.rings() == []
     controller.press("x", cursor=(1.2, 0.5))  # past the domain's right edge
     assert lines(capsys) == ["drain: point at the scene"] and sim.sink() is None
 
@@ -365,7 +365,7 @@ def test_a_held_left_button_stirs_the_right_pushes_and_letting_go_stops(controll
     mode, centre, velocity, reach = sim.pointer()
     assert mode == "pull" and np.allclose(centre, (0.40, 0.30)) and not velocity.any()
     assert reach == pytest.approx(0.06 * min(sim.scene.domain))
-    assert renderer.pointer[1] == reach
+    assert renderer.rings()[-1][1] == reach
     sim.advance(0.01)
     controller.hold({"LMB"}, EMPTY_SPOTS[1])  # 0.25 m to the right in the simulated 0.01 s
     mode, centre, velocity, _ = sim.pointer()
@@ -373,7 +373,7 @@ def test_a_held_left_button_stirs_the_right_pushes_and_letting_go_stops(controll
     controller.hold({"RMB"}, EMPTY_SPOTS[1])
     assert sim.pointer()[0] == "push"
     controller.hold(set(), EMPTY_SPOTS[1])
-    assert sim.pointer() is None and renderer.pointer is None
+    assert sim.pointer() is None and renderer.rings() == []
     assert lines(capsys) == [
         "mouse: stir at (0.40, 0.30) m",
         "mouse: push at (0.65, 0.30) m",
@@ -382,7 +382,7 @@ def test_a_held_left_button_stirs_the_right_pushes_and_letting_go_stops(controll
     controller.hold({"LMB", "Shift"}, EMPTY_SPOTS[0])  # no [[motion]] here: Shift stirs too
     assert sim.pointer()[0] == "pull"
     controller.press("r")
-    assert sim.pointer() is None and renderer.pointer is None
+    assert sim.pointer() is None and renderer.rings() == []
 
 
 def test_w_switches_how_the_water_is_drawn(controller, capsys):
