@@ -58,27 +58,34 @@ class PointerForce(Force):
         self.c.ux[None], self.c.uy[None] = float(velocity[0]), float(velocity[1])
         self.c.reach[None] = float(reach)
 
+    @ti.pyfunc
+    def _bounds(self):
+        """(V, A) of the reach now: the drag's fastest target and the acceleration scale."""
+        most_speed = self.c.reach[None] / CROSSING_TIME
+        return most_speed, most_speed / PULL_TIME
+
     @ti.func
     def particle(self, i):
         a = ti.Vector([0.0, 0.0])
-        mode, reach = self.c.mode[None], self.c.reach[None]
-        d = self.context.fluid.x[i] - ti.Vector([self.c.cx[None], self.c.cy[None]])
-        r = d.norm()
-        if mode > 0.0 and 1e-9 * reach < r < reach:
-            w = 1.0 - r / reach
-            most_speed = reach / CROSSING_TIME
-            most = most_speed / PULL_TIME
-            if mode < 1.5:  # pull: the well, and the drag to the pointer's velocity
-                u = ti.Vector([self.c.ux[None], self.c.uy[None]])
-                speed = u.norm()
-                if speed > most_speed:
-                    u *= most_speed / speed
-                a = w * (-most * d / r + (u - self.context.fluid.v[i]) / PULL_TIME)
-                size = a.norm()
-                if size > GAIN * most:
-                    a *= GAIN * most / size
-            else:  # push: the hill
-                a = w * GAIN * most * d / r
+        mode = self.c.mode[None]
+        if mode > 0.0:  # off: one load and a branch a particle
+            reach = self.c.reach[None]
+            d = self.context.fluid.x[i] - ti.Vector([self.c.cx[None], self.c.cy[None]])
+            r = d.norm()
+            if 1e-9 * reach < r < reach:
+                w = 1.0 - r / reach
+                most_speed, most = self._bounds()
+                if mode < 1.5:  # pull: the well, and the drag to the pointer's velocity
+                    u = ti.Vector([self.c.ux[None], self.c.uy[None]])
+                    speed = u.norm()
+                    if speed > most_speed:
+                        u *= most_speed / speed
+                    a = w * (-most * d / r + (u - self.context.fluid.v[i]) / PULL_TIME)
+                    size = a.norm()
+                    if size > GAIN * most:
+                        a *= GAIN * most / size
+                else:  # push: the hill
+                    a = w * GAIN * most * d / r
         return a
 
     @ti.pyfunc
@@ -86,6 +93,5 @@ class PointerForce(Force):
         """dt <= 0.25 sqrt(h / (GAIN A)) while the hand acts (the module's docstring)."""
         dt = NO_LIMIT
         if self.c.mode[None] > 0.0:
-            most = GAIN * self.c.reach[None] / (CROSSING_TIME * PULL_TIME)
-            dt = 0.25 * ti.sqrt(smoothing_length / most)
+            dt = 0.25 * ti.sqrt(smoothing_length / (GAIN * self._bounds()[1]))
         return dt
