@@ -10,15 +10,8 @@ class Coefficients:
 
     def __init__(self, *names):
         self.names = names
-        # one SNode tree for them all: Taichi's CPU backend holds at most 512 trees a process
-        # and crashes past them (a field made with shape= is a tree of its own)
-        builder = ti.FieldsBuilder()
         for name in names:
-            field = ti.field(ti.f32)
-            builder.place(field)
-            setattr(self, name, field)
-        if names:
-            builder.finalize()
+            setattr(self, name, ti.field(ti.f32, shape=()))
 
     def values(self):
         """{name: value} as the device holds them (f32)."""

@@ -89,26 +89,15 @@ class Renderer:
         # a ninth of the pixels' splatting (measured: 8.4 -> ms a frame at 1020 x 540)
         self.cell = max(1.0, self.reach / 3.0)
         cells = (int(self.width / self.cell) + 2, int(self.height / self.cell) + 2)
-        # every field in one SNode tree: Taichi's CPU backend holds at most 512 trees a
-        # process and crashes past them (a suite's worker makes many renderers)
-        builder, pixels = ti.FieldsBuilder(), (self.width, self.height)
-        self.image = ti.Vector.field(3, ti.f32)
-        self.background = ti.Vector.field(3, ti.f32)
-        self.weight, self.value = ti.field(ti.f32), ti.field(ti.f32)
-        builder.dense(ti.ij, pixels).place(self.image, self.background, self.weight, self.value)
-        self.field = ti.Vector.field(2, ti.f32)  # (weight, weighted colouring)
-        builder.dense(ti.ij, cells).place(self.field)
-        # per pixel column and row: its coarse cell and fraction (the bilinear sampling's)
-        self.columns = (ti.field(ti.i32), ti.field(ti.f32))
-        self.rows = (ti.field(ti.i32), ti.field(ti.f32))
-        builder.dense(ti.i, self.width).place(*self.columns)
-        builder.dense(ti.i, self.height).place(*self.rows)
-        builder.finalize()
-        for axis, pixels_along, count in ((self.columns, self.width, cells[0]),
-                                          (self.rows, self.height, cells[1])):  # fmt: skip
-            base, fraction = self._cells(pixels_along, count)
-            axis[0].from_numpy(base)
-            axis[1].from_numpy(fraction)
+        self.field = ti.Vector.field(2, ti.f32, shape=cells)  # (weight, weighted colouring)
+        self.columns, self.rows = (
+            self._cells(self.width, cells[0]),
+            self._cells(self.height, cells[1]),
+        )
+        self.image = ti.Vector.field(3, ti.f32, shape=(self.width, self.height))
+        self.weight = ti.field(ti.f32, shape=(self.width, self.height))
+        self.value = ti.field(ti.f32, shape=(self.width, self.height))
+        self.background = ti.Vector.field(3, ti.f32, shape=(self.width, self.height))
         self.background.from_numpy(self._background(sim.scene))
         # the pixels (inclusive) of the domain's box: every frame redraws only these, the
         # rest of the picture stays the background (and the colour bar, drawn each frame)
@@ -420,7 +409,10 @@ class Renderer:
         between) and its fraction of the way to the next: the bilinear sampling's, separable."""
         g = (np.arange(pixels) + 0.5) / self.cell - 0.5
         base = np.clip(np.floor(g), 0, cells - 2).astype(np.int32)
-        return base, np.clip(g - base, 0.0, 1.0).astype(np.float32)
+        at = (ti.field(ti.i32, shape=pixels), ti.field(ti.f32, shape=pixels))
+        at[0].from_numpy(base)
+        at[1].from_numpy(np.clip(g - base, 0.0, 1.0).astype(np.float32))
+        return at
 
     @ti.func
     def _palette(self, q):
