@@ -16,7 +16,7 @@ import os
 os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
 os.environ.setdefault("ENABLE_TAICHI_HEADER_PRINT", "0")
 
-from .config.errors import ConfigError, SimulationDiverged, SPHError  # noqa: E402
+from .config.errors import ConfigError, SimulationDiverged, SPHError, TooManyFields  # noqa: E402
 from .simulation import Simulation  # noqa: E402
 
-__all__ = ["Simulation", "SPHError", "ConfigError", "SimulationDiverged"]
+__all__ = ["Simulation", "SPHError", "ConfigError", "SimulationDiverged", "TooManyFields"]

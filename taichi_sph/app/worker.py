@@ -24,6 +24,7 @@ import taichi as ti
 from .. import registry
 from ..config import errors, runtime
 from ..config.errors import ConfigError, NoRoom, SimulationDiverged, SPHError
+from ..core.fields import Fields, Ledger
 from ..simulation import ParticleView
 from ..simulation.pouring import check_box_room, free_points
 from ..simulation.simulation import pointer_state, sink_reach
@@ -174,8 +175,10 @@ class RemoteSimulation:
         self._memory = shared_memory.SharedMemory(name=facts["memory"])
         self._arrays = _arrays(self._memory, max(1, self.capacity))
         size = max(1, self.capacity)
-        self._fields = {name: ti.Vector.field(2, ti.f32, shape=size) for name in ("x", "v")}
-        self._fields.update({name: ti.field(ti.f32, shape=size) for name in ("rho", "p")})
+        self._trees = Ledger(self)  # the copies' fields go back to Taichi with this object
+        with self._trees.building(), Fields() as fields:
+            self._fields = {name: fields.vector(2, ti.f32, size) for name in ("x", "v")}
+            self._fields.update({name: fields.scalar(ti.f32, size) for name in ("rho", "p")})
         self._replies = []  # what the worker owes, oldest first: "advance" or "command"
         self._added = []  # positions added since the last snapshot (the worker's next one has them)
         self.requested_at = -float("inf")  # perf_counter() up to which advances cover wall time

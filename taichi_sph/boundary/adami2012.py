@@ -12,6 +12,8 @@ function of the density: the solver hands `extrapolate` the inverse of its equat
 
 import taichi as ti
 
+from ..core.fields import Fields
+
 
 @ti.data_oriented
 class BoundaryPressure_Adami2012:
@@ -20,11 +22,12 @@ class BoundaryPressure_Adami2012:
     def __init__(self, context):
         self.context = context
         size = max(1, context.boundary.count)
-        self.p = ti.field(ti.f32, shape=size)
-        self.rho = ti.field(ti.f32, shape=size)
-        self.wet = ti.field(ti.i32, shape=size)  # 1: fluid within a neighbour list's reach
-        self.wet_index = ti.field(ti.i32, shape=size)  # the wet ones, first wet_count entries
-        self.wet_count = ti.field(ti.i32, shape=())
+        with Fields() as fields:
+            self.p = fields.scalar(ti.f32, size)
+            self.rho = fields.scalar(ti.f32, size)
+            self.wet = fields.scalar(ti.i32, size)  # 1: fluid within a neighbour list's reach
+            self.wet_index = fields.scalar(ti.i32, size)  # the wet ones, first wet_count entries
+            self.wet_count = fields.scalar(ti.i32)
         # the moving walls' particles (after the static ones): while their groups move they
         # are extrapolated every step; at rest they keep to the wet list like the static ones
         self.static_count = context.boundary.static_count

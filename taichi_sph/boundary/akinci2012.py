@@ -37,6 +37,7 @@ import taichi as ti
 
 from ..core import reference
 from ..core.coefficients import Coefficients
+from ..core.fields import Fields
 
 
 @ti.data_oriented
@@ -52,14 +53,14 @@ class BoundaryModel_Akinci2012:
         self.volume_per_mass = 1.0 / (
             context.kernel_mass * reference.lattice_sum(reference.cubic, spacing, support, "square")
         )
-        self.gradient = ti.Vector.field(2, ti.f32, shape=max(1, context.fluid.capacity))
-        # the mirror's terms fixed for the step (`pressure_acceleration`), summed once a step
-        self.fixed = ti.Vector.field(2, ti.f32, shape=max(1, context.fluid.capacity))
-        # sum_b V_b v_b . grad W_ib: the moving walls' share of the density rate
+        size = max(1, context.fluid.capacity)
         self.moving = context.has_moving
-        self.wall_motion = ti.field(
-            ti.f32, shape=max(1, context.fluid.capacity) if self.moving else 1
-        )
+        with Fields() as fields:
+            self.gradient = fields.vector(2, ti.f32, size)
+            # the mirror's terms fixed for the step (`pressure_acceleration`), summed once a step
+            self.fixed = fields.vector(2, ti.f32, size)
+            # sum_b V_b v_b . grad W_ib: the moving walls' share of the density rate
+            self.wall_motion = fields.scalar(ti.f32, size if self.moving else 1)
         # the wall pair's pressure factor f (1 to 2), its share in the solve, the lag (s)
         self.c = Coefficients("factor", "share", "lag")
         # each particle's p~ smoothed over the lag: what the mirror's lagged part pushes with

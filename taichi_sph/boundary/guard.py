@@ -8,6 +8,8 @@ sees if the particles ever needed it.
 import numpy as np
 import taichi as ti
 
+from ..core.fields import Fields
+
 
 @ti.data_oriented
 class WallGuard:
@@ -16,14 +18,15 @@ class WallGuard:
     def __init__(self, domain, solids):
         self.domain = ti.Vector([float(domain[0]), float(domain[1])])
         self.count = max(1, len(solids))
-        self.box_min = ti.Vector.field(2, ti.f32, shape=self.count)
-        self.box_max = ti.Vector.field(2, ti.f32, shape=self.count)
+        with Fields() as fields:
+            self.box_min = fields.vector(2, ti.f32, self.count)
+            self.box_max = fields.vector(2, ti.f32, self.count)
+            self.hits = fields.scalar(ti.i32)
         self.has_solids = len(solids) > 0
         if self.has_solids:
             self.box_min.from_numpy(np.array([b.min for b in solids], dtype=np.float32))
             self.box_max.from_numpy(np.array([b.max for b in solids], dtype=np.float32))
         self.margin = 1e-6 * (domain[0] + domain[1])
-        self.hits = ti.field(ti.i32, shape=())
 
     @ti.func
     def enforce(self, x_old, x_new, v):

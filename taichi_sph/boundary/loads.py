@@ -13,6 +13,8 @@ step left (its pressures, the positions and velocities it moved to); a coupled b
 
 import taichi as ti
 
+from ..core.fields import Fields
+
 
 @ti.data_oriented
 class WallLoads:
@@ -20,7 +22,8 @@ class WallLoads:
 
     def __init__(self, context, names):
         self.context, self.names = context, tuple(names)
-        self.force = ti.Vector.field(2, ti.f32, shape=max(1, len(self.names)))
+        with Fields() as fields:
+            self.force = fields.vector(2, ti.f32, max(1, len(self.names)))
 
     def forces(self, count, dt, solver, forces):
         """{solid name: (Fx, Fy)} in N/m, in `names`'s order, of the `count` live particles

@@ -37,6 +37,7 @@ import math
 import numpy as np
 import taichi as ti
 
+from ..core.fields import Fields
 from ..core.timestep import NO_LIMIT
 from .sampling import body_name
 
@@ -80,49 +81,50 @@ class MovingWalls:
         # film under an explicitly coupled body)
         self.radius = (0.5 + CONTACT_FILM) * context.spacing
         gc = max(1, len(self.groups))
-        vec, scalar = (
-            (lambda: ti.Vector.field(2, ti.f32, shape=gc)),
-            (lambda: ti.field(ti.f32, shape=gc)),
-        )
-        # a body's velocity and spin in f64 where the device has it: in f32 the rounding of
-        # 30,000 small increments a second (WCSPH's steps) lost 2.7e-6 of the momentum
-        real = ti.f64 if context.serial else ti.f32
-        self.omega = ti.field(real, shape=gc)
-        self.velocity = ti.Vector.field(2, real, shape=gc)
-        self.angle, self.offset = scalar(), vec()
-        self.last_angle, self.last_offset = scalar(), vec()
-        # (cos, sin) of angle and of last_angle, made once a step: the guard turns every
-        # fluid particle near a shape into its frame, and the trigonometry there was a sixth
-        # of a still bucket's WCSPH step
-        self.turn, self.last_turn = vec(), vec()
-        self.pivot, self.pivot_clockwise = vec(), vec()
-        self.mass, self.inertia = scalar(), scalar()
-        self.force, self.torque = vec(), scalar()
-        self.tilt, self.tilt_rate = scalar(), scalar()  # the window's keys: angle, rad/s
-        self.tilt_speed, self.key_rate = scalar(), scalar()  # the turn now (ramped), rad/s
-        self.low, self.high = scalar(), scalar()
-        self.rate, self.translation = scalar(), vec()  # of a motion, between start and stop
-        self.start, self.stop = scalar(), scalar()
-        self.keys = ti.Vector.field(4, ti.f32, shape=(gc, MOST_KEYS))
-        self.key_count = ti.field(ti.i32, shape=gc)
-        self.time0 = ti.field(ti.f32, shape=())  # the batch's start, s
-        self.max_speed = ti.field(ti.f32, shape=())  # the fastest wall particle's last step
-        self.still_steps = ti.field(ti.i32, shape=())  # since a group last moved
-        self.speed_bound = ti.field(ti.f32, shape=())  # the motions' fastest, ahead of time
-        n = max(1, self.count)
-        self.rest = ti.Vector.field(2, ti.f32, shape=n)
-        self.group = ti.field(ti.i32, shape=n)
-        shapes = [(k, *shape) for k, g in enumerate(self.groups) for shape in g.shapes]
-        self.shape_count = len(shapes)
-        sc = max(1, self.shape_count)
-        self.shape_group = ti.field(ti.i32, shape=sc)
-        self.shape_kind = ti.field(ti.i32, shape=sc)  # 0 a box, 1 a disc
-        self.shape_centre, self.shape_half = (ti.Vector.field(2, ti.f32, shape=sc) for _ in "ab")
-        self.shape_world = ti.Vector.field(2, ti.f32, shape=sc)  # its centre where it is now
-        self.shape_reach = ti.field(ti.f32, shape=sc)  # its bounding circle's radius
-        self.body_reach = ti.field(ti.f32, shape=gc)  # a group's particles' farthest from P
-        self.touching = ti.field(ti.i32, shape=gc)  # 1: near enough an obstacle for contacts
-        self.active = ti.field(ti.i32, shape=gc)  # 0: a spare box not dropped yet
+        with Fields() as fields:
+            vec, scalar = (
+                (lambda: fields.vector(2, ti.f32, gc)),
+                (lambda: fields.scalar(ti.f32, gc)),
+            )
+            # a body's velocity and spin in f64 where the device has it: in f32 the rounding of
+            # 30,000 small increments a second (WCSPH's steps) lost 2.7e-6 of the momentum
+            real = ti.f64 if context.serial else ti.f32
+            self.omega = fields.scalar(real, gc)
+            self.velocity = fields.vector(2, real, gc)
+            self.angle, self.offset = scalar(), vec()
+            self.last_angle, self.last_offset = scalar(), vec()
+            # (cos, sin) of angle and of last_angle, made once a step: the guard turns every
+            # fluid particle near a shape into its frame, and the trigonometry there was a sixth
+            # of a still bucket's WCSPH step
+            self.turn, self.last_turn = vec(), vec()
+            self.pivot, self.pivot_clockwise = vec(), vec()
+            self.mass, self.inertia = scalar(), scalar()
+            self.force, self.torque = vec(), scalar()
+            self.tilt, self.tilt_rate = scalar(), scalar()  # the window's keys: angle, rad/s
+            self.tilt_speed, self.key_rate = scalar(), scalar()  # the turn now (ramped), rad/s
+            self.low, self.high = scalar(), scalar()
+            self.rate, self.translation = scalar(), vec()  # of a motion, between start and stop
+            self.start, self.stop = scalar(), scalar()
+            self.keys = fields.vector(4, ti.f32, (gc, MOST_KEYS))
+            self.key_count = fields.scalar(ti.i32, gc)
+            self.time0 = fields.scalar(ti.f32)  # the batch's start, s
+            self.max_speed = fields.scalar(ti.f32)  # the fastest wall particle's last step
+            self.still_steps = fields.scalar(ti.i32)  # since a group last moved
+            self.speed_bound = fields.scalar(ti.f32)  # the motions' fastest, ahead of time
+            n = max(1, self.count)
+            self.rest = fields.vector(2, ti.f32, n)
+            self.group = fields.scalar(ti.i32, n)
+            shapes = [(k, *shape) for k, g in enumerate(self.groups) for shape in g.shapes]
+            self.shape_count = len(shapes)
+            sc = max(1, self.shape_count)
+            self.shape_group = fields.scalar(ti.i32, sc)
+            self.shape_kind = fields.scalar(ti.i32, sc)  # 0 a box, 1 a disc
+            self.shape_centre, self.shape_half = (fields.vector(2, ti.f32, sc) for _ in "ab")
+            self.shape_world = fields.vector(2, ti.f32, sc)  # its centre where it is now
+            self.shape_reach = fields.scalar(ti.f32, sc)  # its bounding circle's radius
+            self.body_reach = fields.scalar(ti.f32, gc)  # a group's particles' farthest from P
+            self.touching = fields.scalar(ti.i32, gc)  # 1: near enough an obstacle for contacts
+            self.active = fields.scalar(ti.i32, gc)  # 0: a spare box not dropped yet
         self.dropped = set()  # the spare boxes dropped since the reset (Python's copy of active)
         self.body_ranges = tuple((g.first, g.first + g.count, k) for k, g in enumerate(self.groups)
                                  if g.motion is None)  # fmt: skip

@@ -23,3 +23,8 @@ class SimulationDiverged(SPHError):
 
 class NoRoom(SPHError, ValueError):
     """Something to put into a run that does not fit where it was asked (Simulation.drop_box)."""
+
+
+class TooManyFields(SPHError, RuntimeError):
+    """More simulations and pictures alive at once than Taichi has field trees for
+    (core/fields.py): the message says how many are held."""

@@ -3,6 +3,8 @@ change (sigma, viscosity, gravity, ...) reaches compiled kernels without a recom
 
 import taichi as ti
 
+from .fields import Fields
+
 
 @ti.data_oriented
 class Coefficients:
@@ -10,8 +12,9 @@ class Coefficients:
 
     def __init__(self, *names):
         self.names = names
-        for name in names:
-            setattr(self, name, ti.field(ti.f32, shape=()))
+        with Fields() as fields:
+            for name in names:
+                setattr(self, name, fields.scalar(ti.f32))
 
     def values(self):
         """{name: value} as the device holds them (f32)."""

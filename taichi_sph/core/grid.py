@@ -18,6 +18,8 @@ import math
 
 import taichi as ti
 
+from .fields import Fields
+
 SCAN_BLOCK = 1024  # cells a thread prefix-sums in the parallel sort
 
 
@@ -31,13 +33,14 @@ class NeighbourGrid:
         self.nx = max(1, int(math.ceil(extent[0] / cell_size)))
         self.ny = max(1, int(math.ceil(extent[1] / cell_size)))
         self.capacity = int(capacity)
-        self.cell_count = ti.field(ti.i32, shape=self.nx * self.ny)
-        self.cell_start = ti.field(ti.i32, shape=self.nx * self.ny + 1)
-        self.particle_cell = ti.field(ti.i32, shape=max(1, self.capacity))
-        self.destination = ti.field(ti.i32, shape=max(1, self.capacity))
         self.serial = bool(serial)
         self.blocks = (self.nx * self.ny + SCAN_BLOCK - 1) // SCAN_BLOCK
-        self.block_sum = ti.field(ti.i32, shape=max(1, self.blocks))
+        with Fields() as fields:
+            self.cell_count = fields.scalar(ti.i32, self.nx * self.ny)
+            self.cell_start = fields.scalar(ti.i32, self.nx * self.ny + 1)
+            self.particle_cell = fields.scalar(ti.i32, max(1, self.capacity))
+            self.destination = fields.scalar(ti.i32, max(1, self.capacity))
+            self.block_sum = fields.scalar(ti.i32, max(1, self.blocks))
 
     @ti.func
     def cell_of(self, x):
@@ -133,9 +136,10 @@ class IndexedGrid(NeighbourGrid):
     into `order` instead of moving the points, and a query reads through it."""
 
     def __init__(self, origin, extent, cell_size, first, capacity, serial=True):
-        super().__init__(origin, extent, cell_size, capacity, serial)
+        with Fields() as fields:  # the grid's fields and the order in one tree
+            super().__init__(origin, extent, cell_size, capacity, serial)
+            self.order = fields.scalar(ti.i32, max(1, self.capacity))
         self.first = int(first)
-        self.order = ti.field(ti.i32, shape=max(1, self.capacity))
 
     @ti.func
     def rebin(self, x: ti.template(), live, count):

@@ -15,6 +15,8 @@ import math
 
 import taichi as ti
 
+from .fields import Fields
+
 
 @ti.data_oriented
 class NeighbourList:
@@ -30,9 +32,10 @@ class NeighbourList:
         self.half_skin2 = (0.5 * float(skin)) ** 2
         self.max_neighbours = int(max_neighbours)
         size = max(1, int(capacity))
-        self.count = ti.field(ti.i32, shape=size)
-        self.index = ti.field(ti.i32, shape=(size, self.max_neighbours))
-        self.built_at = ti.Vector.field(2, ti.f32, shape=size)
+        with Fields() as fields:
+            self.count = fields.scalar(ti.i32, size)
+            self.index = fields.scalar(ti.i32, (size, self.max_neighbours))
+            self.built_at = fields.vector(2, ti.f32, size)
 
     @ti.func
     def build(self, n, overflow: ti.template()):

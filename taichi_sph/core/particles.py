@@ -9,6 +9,8 @@ and a method may ask for more fields that follow their particle the same way (`c
 import numpy as np
 import taichi as ti
 
+from .fields import Fields
+
 
 @ti.data_oriented
 class FluidParticles:
@@ -17,12 +19,14 @@ class FluidParticles:
     def __init__(self, capacity):
         self.capacity = int(capacity)
         size = max(1, self.capacity)
-        vec = lambda: ti.Vector.field(2, ti.f32, shape=size)  # noqa: E731
-        self.x, self.v, self.x_next, self.v_next = vec(), vec(), vec(), vec()
-        self.rho = ti.field(ti.f32, shape=size)
-        self.p = ti.field(ti.f32, shape=size)
-        self.id = ti.field(ti.i32, shape=size)
-        self.id_next = ti.field(ti.i32, shape=size)
+        with Fields() as fields:
+            self.x, self.v, self.x_next, self.v_next = (
+                fields.vector(2, ti.f32, size) for _ in range(4)
+            )
+            self.rho = fields.scalar(ti.f32, size)
+            self.p = fields.scalar(ti.f32, size)
+            self.id = fields.scalar(ti.i32, size)
+            self.id_next = fields.scalar(ti.i32, size)
         self.count = 0
         self.next_id = 0
         self.carried = []  # (field, next) pairs that scatter moves with the particles
@@ -32,7 +36,8 @@ class FluidParticles:
         writes next[i] for particle i, and the next step reads field[i]. Returns (field, next);
         new particles start at 0."""
         size = max(1, self.capacity)
-        pair = (ti.field(ti.f32, shape=size), ti.field(ti.f32, shape=size))
+        with Fields() as fields:
+            pair = (fields.scalar(ti.f32, size), fields.scalar(ti.f32, size))
         self.carried.append(pair)
         return pair
 
@@ -145,15 +150,16 @@ class BoundaryParticles:
         self.count = len(positions)
         self.static_count = self.count if static_count is None else int(static_count)
         size = max(1, self.count)
-        self.x = ti.Vector.field(2, ti.f32, shape=size)
-        self.v = ti.Vector.field(2, ti.f32, shape=size)
-        self.mass = ti.field(ti.f32, shape=size)
-        self.solid = ti.field(ti.i32, shape=size)
-        # 1: a moving group has moved since the fluid's neighbour lists were built (set by
-        # boundary/moving.py, cleared by whoever keeps a list of the walls near the water)
-        self.moved = ti.field(ti.i32, shape=())
-        # the particles in use, the first in_use: the spare boxes not dropped yet come last
-        self.in_use = ti.field(ti.i32, shape=())
+        with Fields() as fields:
+            self.x = fields.vector(2, ti.f32, size)
+            self.v = fields.vector(2, ti.f32, size)
+            self.mass = fields.scalar(ti.f32, size)
+            self.solid = fields.scalar(ti.i32, size)
+            # 1: a moving group has moved since the fluid's neighbour lists were built (set by
+            # boundary/moving.py, cleared by whoever keeps a list of the walls near the water)
+            self.moved = fields.scalar(ti.i32)
+            # the particles in use, the first in_use: the spare boxes not dropped yet come last
+            self.in_use = fields.scalar(ti.i32)
         self.in_use[None] = self.count
         self.positions = np.asarray(positions, np.float32)
         self.masses = np.asarray(masses, np.float32)
@@ -167,7 +173,8 @@ class BoundaryParticles:
         x, m, solid = (a.copy() for a in (self.positions, self.masses, self.solids))
         ns = self.static_count
         if ns:
-            raw = ti.Vector.field(2, ti.f32, shape=ns)
+            with Fields() as fields:
+                raw = fields.vector(2, ti.f32, ns)
             raw.from_numpy(self.positions[:ns])
             grid.bin(raw, ns)
             order = grid.destination.to_numpy()[:ns]

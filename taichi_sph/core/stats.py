@@ -2,6 +2,8 @@
 
 import taichi as ti
 
+from .fields import Fields
+
 STATS = (
     "max_speed",
     "max_acceleration",
@@ -22,7 +24,8 @@ class StepStats:
     contended atomic (measured: half the step at 100k particles)."""
 
     def __init__(self):
-        self.fields = tuple(ti.field(ti.f32, shape=()) for _ in STATS)
+        with Fields() as fields:
+            self.fields = tuple(fields.scalar(ti.f32) for _ in STATS)
         for name, field in zip(STATS, self.fields):
             setattr(self, name, field)
 

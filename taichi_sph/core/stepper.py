@@ -32,6 +32,7 @@ from dataclasses import dataclass
 
 import taichi as ti
 
+from .fields import Fields
 from .timestep import ELAPSED, STEPS, BodyForceLimit, Clock
 
 # Past this the run has blown up, whatever the solver (weakly compressible means a few percent).
@@ -62,9 +63,10 @@ class Iteration:
 
     def __init__(self, body, converged, min_iterations=1):
         self.body, self.converged, self.min_iterations = body, converged, int(min_iterations)
-        self.done = ti.field(ti.i32, shape=())
-        self.count = ti.field(ti.i32, shape=())
-        self.limit = ti.field(ti.i32, shape=())
+        with Fields() as fields:
+            self.done = fields.scalar(ti.i32)
+            self.count = fields.scalar(ti.i32)
+            self.limit = fields.scalar(ti.i32)
 
     @ti.func
     def start(self, live):
@@ -99,7 +101,8 @@ class Stepper:
         self.serial = context.serial and context.fluid.capacity <= SERIAL_CAPACITY
         self.clock = Clock(0.5 * context.support_radius)
         self.body_force = BodyForceLimit()
-        self.step_dt = ti.field(ti.f32, shape=())  # this step's dt, 0 once the batch is over
+        with Fields() as fields:
+            self.step_dt = fields.scalar(ti.f32)  # this step's dt, 0 once the batch is over
         self._plans = {}
 
     def limits(self, forces):

@@ -13,6 +13,7 @@ name says which one binds; a fixed `time_step` overrides them all.
 import taichi as ti
 
 from .coefficients import Coefficients
+from .fields import Fields
 
 NO_LIMIT = 1e30  # what a limit that does not apply (no viscosity, no acceleration) returns
 CLOCK = ("elapsed", "target", "steps", "max_steps", "dt", "limit", "binding", "stopped")
@@ -63,7 +64,8 @@ class Clock:
 
     def __init__(self, smoothing_length):
         self.smoothing_length = float(smoothing_length)
-        self.state = ti.field(ti.f32, shape=len(CLOCK))
+        with Fields() as fields:
+            self.state = fields.scalar(ti.f32, len(CLOCK))
         self.c = Coefficients("time_step_factor", "fixed_time_step")
 
     def read(self):

@@ -25,6 +25,7 @@ import numpy as np
 import taichi as ti
 
 from ..config.errors import ConfigError
+from ..core.fields import Fields, Ledger
 
 COLOURINGS = ("speed", "density", "pressure")
 STYLES = ("surface", "particles")  # the first is the default (docs/window.md says why)
@@ -89,15 +90,24 @@ class Renderer:
         # a ninth of the pixels' splatting (measured: 8.4 -> ms a frame at 1020 x 540)
         self.cell = max(1.0, self.reach / 3.0)
         cells = (int(self.width / self.cell) + 2, int(self.height / self.cell) + 2)
-        self.field = ti.Vector.field(2, ti.f32, shape=cells)  # (weight, weighted colouring)
-        self.columns, self.rows = (
-            self._cells(self.width, cells[0]),
-            self._cells(self.height, cells[1]),
-        )
-        self.image = ti.Vector.field(3, ti.f32, shape=(self.width, self.height))
-        self.weight = ti.field(ti.f32, shape=(self.width, self.height))
-        self.value = ti.field(ti.f32, shape=(self.width, self.height))
-        self.background = ti.Vector.field(3, ti.f32, shape=(self.width, self.height))
+        self._trees = Ledger(self)  # its fields go back to Taichi with the renderer
+        pixels = (self.width, self.height)
+        with self._trees.building(), Fields() as fields:
+            self.field = fields.vector(2, ti.f32, cells)  # (weight, weighted colouring)
+            # per pixel column and row: its coarse cell and fraction (the bilinear sampling's)
+            self.columns = (fields.scalar(ti.i32, self.width), fields.scalar(ti.f32, self.width))
+            self.rows = (fields.scalar(ti.i32, self.height), fields.scalar(ti.f32, self.height))
+            self.image = fields.vector(3, ti.f32, pixels)
+            self.weight = fields.scalar(ti.f32, pixels)
+            self.value = fields.scalar(ti.f32, pixels)
+            self.background = fields.vector(3, ti.f32, pixels)
+        for (base, fraction), pixels_along, count in (
+            (self.columns, self.width, cells[0]),
+            (self.rows, self.height, cells[1]),
+        ):
+            cell, part = self._cells(pixels_along, count)
+            base.from_numpy(cell)
+            fraction.from_numpy(part)
         self.background.from_numpy(self._background(sim.scene))
         # the pixels (inclusive) of the domain's box: every frame redraws only these, the
         # rest of the picture stays the background (and the colour bar, drawn each frame)
@@ -405,14 +415,11 @@ class Renderer:
         return ti.math.mix(f0, f1, t)
 
     def _cells(self, pixels, cells):
-        """Per pixel centre along one axis, its coarse cell (the lower of the two it lies
+        """Per pixel centre along one axis (NumPy), its coarse cell (the lower of the two it lies
         between) and its fraction of the way to the next: the bilinear sampling's, separable."""
         g = (np.arange(pixels) + 0.5) / self.cell - 0.5
         base = np.clip(np.floor(g), 0, cells - 2).astype(np.int32)
-        at = (ti.field(ti.i32, shape=pixels), ti.field(ti.f32, shape=pixels))
-        at[0].from_numpy(base)
-        at[1].from_numpy(np.clip(g - base, 0.0, 1.0).astype(np.float32))
-        return at
+        return base, np.clip(g - base, 0.0, 1.0).astype(np.float32)
 
     @ti.func
     def _palette(self, q):

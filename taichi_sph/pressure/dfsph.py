@@ -68,6 +68,7 @@ from ..boundary.akinci2012 import BoundaryModel_Akinci2012
 from ..config.param import Param
 from ..core import reference
 from ..core.coefficients import Coefficients
+from ..core.fields import Fields
 from ..core.stepper import Block, Iteration
 from ..core.timestep import NO_LIMIT
 from .base import PressureSolver
@@ -240,24 +241,27 @@ class TimeStepDFSPH(PressureSolver):
         # the pairs within the support, at most about 2.5 times the lattice's number
         lattice_pairs = math.pi * (h / spacing) ** 2
         self.max_pairs = min(context.neighbours.max_neighbours, int(math.ceil(2.5 * lattice_pairs)))
-        scalar = lambda dtype=ti.f32: ti.field(dtype, shape=size)  # noqa: E731
-        vector = lambda: ti.Vector.field(2, ti.f32, shape=size)  # noqa: E731
-        self.factor, self.neighbour_count = scalar(), scalar(ti.i32)
-        self.source, self.p_rho2 = scalar(), scalar()
-        self.pair_count = scalar(ti.i32)
-        self.pair = ti.field(ti.i32, shape=(size, self.max_pairs))  # j of each pair in the support
-        self.pair_gradient = ti.Vector.field(2, ti.f32, shape=(size, self.max_pairs))  # V grad W_ij
+        with Fields() as fields:
+            scalar = lambda dtype=ti.f32: fields.scalar(dtype, size)  # noqa: E731
+            vector = lambda: fields.vector(2, ti.f32, size)  # noqa: E731
+            self.factor, self.neighbour_count = scalar(), scalar(ti.i32)
+            self.source, self.p_rho2 = scalar(), scalar()
+            self.pair_count = scalar(ti.i32)
+            self.pair = fields.scalar(
+                ti.i32, (size, self.max_pairs)
+            )  # j of each pair in the support
+            self.pair_gradient = fields.vector(2, ti.f32, (size, self.max_pairs))  # V grad W_ij
+            self.accel, self.v_star, self.a_forces = vector(), vector(), vector()
+            self.residual = fields.scalar(ti.f32)  # sum of the compression left over a pass
+            self.chebyshev = fields.scalar(ti.f32)
+            self.p_previous = scalar()
+            self.error = fields.scalar(ti.f32)  # the last iteration's average error, as a fraction
         self.walls = BoundaryModel_Akinci2012(context)
-        self.accel, self.v_star, self.a_forces = vector(), vector(), vector()
         self.warm, self.warm_next = context.fluid.carry()  # the last step's p~
         self.warm_v, self.warm_v_next = context.fluid.carry()  # the last step's p~v dt
         self.c = Coefficients("density_tolerance", "divergence_tolerance", "cfl_number")
         self.iteration_limit = IterationLimit()
         self.more_limits = (self.iteration_limit,)
-        self.residual = ti.field(ti.f32, shape=())  # sum of the compression left over a pass
-        self.chebyshev = ti.field(ti.f32, shape=())
-        self.p_previous = scalar()
-        self.error = ti.field(ti.f32, shape=())  # the last iteration's average error, as a fraction
         self.peak = Coefficients(
             "p_rho2", "p_rho2_next"
         )  # the largest p~ of the last step (the wave limit's)

@@ -4,6 +4,7 @@ layout (`build_context`), and the methods of a run by the names in its parameter
 (`Methods`)."""
 
 import math
+from contextlib import contextmanager
 
 from .. import registry
 from ..boundary.guard import WallGuard
@@ -11,6 +12,7 @@ from ..boundary.moving import MovingWalls
 from ..boundary.sampling import sample_boundaries, wall_band
 from ..config import runtime
 from ..core.context import Context
+from ..core.fields import Fields
 from ..core.grid import IndexedGrid, NeighbourGrid, WallGrids
 from ..core.kernels import SmoothingKernels
 from ..core.neighbours import NeighbourList
@@ -79,26 +81,36 @@ class Methods:
     (with its own compiled kernels), each surface-tension model, the forces that are always
     on, and a ForceSet per combination of the model and gravity in force."""
 
-    def __init__(self, context):
-        self.context = context
-        self.always_on = tuple(method(context) for method in registry.ALWAYS_ON)
+    def __init__(self, context, trees):
+        self.context, self.trees = context, trees  # trees: the run's core.fields.Ledger
+        with self._building():
+            self.always_on = tuple(method(context) for method in registry.ALWAYS_ON)
         # the mouse's hand (Simulation.set_pointer), one instance in every ForceSet
         (self.pointer,) = (f for f in self.always_on if isinstance(f, PointerForce))
         self._steppers, self._models, self._force_sets = {}, {}, {}
+
+    @contextmanager
+    def _building(self):
+        """A method's construction: its fields, and its parts', in one tree of the run's (no
+        method reads a field before its first calibrate)."""
+        with self.trees.building(), Fields():
+            yield
 
     def stepper(self, params):
         """The Stepper of the pressure solver in force."""
         name = params["pressure_solver"]
         if name not in self._steppers:
-            solver = registry.PRESSURE_SOLVERS[name].build(self.context)
-            self._steppers[name] = Stepper(self.context, solver)
+            with self._building():
+                solver = registry.PRESSURE_SOLVERS[name].build(self.context)
+                self._steppers[name] = Stepper(self.context, solver)
         return self._steppers[name]
 
     def surface_tension(self, params):
         """The surface-tension model in force (None: none)."""
         name = params["surface_tension"]
         if name not in self._models:
-            self._models[name] = registry.SURFACE_TENSION[name].build(self.context)
+            with self._building():
+                self._models[name] = registry.SURFACE_TENSION[name].build(self.context)
         return self._models[name]
 
     def forces(self, params):
@@ -107,7 +119,8 @@ class Methods:
         if key not in self._force_sets:
             model = self.surface_tension(params)
             members = self.always_on + ((model,) if model is not None else ())
-            self._force_sets[key] = ForceSet(self.context, members, key[1])
+            with self._building():
+                self._force_sets[key] = ForceSet(self.context, members, key[1])
         return self._force_sets[key]
 
     def in_force(self, params):

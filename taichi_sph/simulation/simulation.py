@@ -25,6 +25,7 @@ from ..config.errors import ConfigError, SimulationDiverged
 from ..config.params import CORE
 from ..config.scene import Scene
 from ..core import timestep
+from ..core.fields import Ledger
 from .assembly import Methods, build_context
 from .layout import Layout
 from .pouring import JET_SPEED, Pouring, check_box_room, free_points
@@ -97,10 +98,14 @@ class Simulation:
         self.params = {**table.defaults(), **given}
         self.duration = self.params["duration"]
         self.layout = Layout.of(scene, self.params)
-        self._context = build_context(scene, self.params, self.layout)
-        self._methods = Methods(self._context)
-        self._loads = WallLoads(self._context, solid_names(scene, self.params["spare_boxes"]))
-        self.reset()
+        # every field of the run, those of methods built later too, goes back to Taichi with it
+        self._trees = Ledger(self)
+        with self._trees.building():
+            self._context = build_context(scene, self.params, self.layout)
+            self._methods = Methods(self._context, self._trees)
+            names = solid_names(scene, self.params["spare_boxes"])
+            self._loads = WallLoads(self._context, names)
+            self.reset()
 
     @classmethod
     def from_scene(cls, scene="bucket", arch=None, quality="balanced", **overrides):

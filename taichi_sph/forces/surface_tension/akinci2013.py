@@ -49,6 +49,7 @@ import taichi as ti
 
 from ...config.param import Param
 from ...core import reference
+from ...core.fields import Fields
 from ...core.kernels import SmoothingKernels
 from .balance import NetForceAndTorque
 from .base import SurfaceTension
@@ -94,7 +95,8 @@ class SurfaceTension_Akinci2013(SurfaceTension):
         reach = self.kernels.support + context.neighbours.skin
         self.cells = max(1, math.ceil(reach / context.fluid_grid.cell_size - 1e-9))
         self.colour = ColourField(context.fluid, context.neighbours, context.kernels)
-        self.accel = ti.Vector.field(2, ti.f32, shape=max(1, context.fluid.capacity))
+        with Fields() as fields:
+            self.accel = fields.vector(2, ti.f32, max(1, context.fluid.capacity))
         self.balance = NetForceAndTorque()
 
     def calibrate(self, params):

@@ -7,13 +7,16 @@ nothing but the whole (brackbill1992.py has the measurements)."""
 
 import taichi as ti
 
+from ...core.fields import Fields
+
 
 @ti.data_oriented
 class NetForceAndTorque:
     def __init__(self):
-        self.net = ti.Vector.field(2, ti.f32, shape=())
-        self.centre = ti.Vector.field(2, ti.f32, shape=())
-        self.spin = ti.Vector.field(2, ti.f32, shape=())  # (torque, moment of inertia)
+        with Fields() as fields:
+            self.net = fields.vector(2, ti.f32)
+            self.centre = fields.vector(2, ti.f32)
+            self.spin = fields.vector(2, ti.f32)  # (torque, moment of inertia)
 
     @ti.func
     def remove(self, accel: ti.template(), x: ti.template(), n):

@@ -48,6 +48,7 @@ import taichi as ti
 
 from ...config.param import Param
 from ...core import reference
+from ...core.fields import Fields
 from ...core.kernels import SmoothingKernels
 from ...core.neighbours import NeighbourList
 from .base import SurfaceTension
@@ -104,7 +105,8 @@ class SurfaceTension_Becker2007(SurfaceTension):
             self.neighbours = NeighbourList(
                 context.fluid.x, context.fluid_grid, context.fluid.capacity, reach, skin, slots
             )
-        self.accel = ti.Vector.field(2, ti.f32, shape=max(1, context.fluid.capacity))
+        with Fields() as fields:
+            self.accel = fields.vector(2, ti.f32, max(1, context.fluid.capacity))
 
     def calibrate(self, params):
         super().calibrate(params)

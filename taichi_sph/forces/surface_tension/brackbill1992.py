@@ -49,6 +49,7 @@ import math
 import taichi as ti
 
 from ...config.param import Param
+from ...core.fields import Fields
 from ..drag import laplacian_drag
 from .balance import NetForceAndTorque
 from .base import SurfaceTension
@@ -84,7 +85,8 @@ class SurfaceTension_Brackbill1992(SurfaceTension):
             curvature == "csf"
         )  # the damping floor; the paper's eq. 11 stays as printed
         self.colour = ColourField(context.fluid, context.neighbours, context.kernels)
-        self.accel = ti.Vector.field(2, ti.f32, shape=max(1, context.fluid.capacity))
+        with Fields() as fields:
+            self.accel = fields.vector(2, ti.f32, max(1, context.fluid.capacity))
         self.balance = NetForceAndTorque()
 
     def calibrate(self, params):

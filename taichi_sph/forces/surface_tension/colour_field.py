@@ -6,6 +6,8 @@ normal, long outside the bulk), its Laplacian, and the curvature kappa = -div(n 
 
 import taichi as ti
 
+from ...core.fields import Fields
+
 
 @ti.data_oriented
 class ColourField:
@@ -15,13 +17,12 @@ class ColourField:
     def __init__(self, fluid, neighbours, kernels):
         self.fluid, self.neighbours, self.kernels = fluid, neighbours, kernels
         size = max(1, fluid.capacity)
-        self.normal = ti.Vector.field(2, ti.f32, shape=size)
-        self.unit_normal = ti.Vector.field(
-            2, ti.f32, shape=size
-        )  # n / |n| past the threshold, else 0
-        self.laplacian = ti.field(ti.f32, shape=size)
-        self.raw_curvature = ti.field(ti.f32, shape=size)  # before the average
-        self.curvature = ti.field(ti.f32, shape=size)
+        with Fields() as fields:
+            self.normal = fields.vector(2, ti.f32, size)
+            self.unit_normal = fields.vector(2, ti.f32, size)  # n / |n| past the threshold, else 0
+            self.laplacian = fields.scalar(ti.f32, size)
+            self.raw_curvature = fields.scalar(ti.f32, size)  # before the average
+            self.curvature = fields.scalar(ti.f32, size)
 
     @ti.func
     def compute(self, mass, threshold, n, curvature: ti.template()):
