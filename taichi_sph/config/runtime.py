@@ -14,6 +14,7 @@ import os
 import sys
 
 import taichi as ti
+from taichi.lang.ast import ast_transformer_utils
 
 from .errors import ConfigError
 
@@ -85,12 +86,36 @@ def init(arch=None):
         chosen = ARCHES[automatic_arch() if name == "auto" else name]
         ti.init(arch=chosen, default_fp=ti.f32, log_level=ti.WARN, **_cache_options())
         _state["requested"] = name
+        _one_line_source_positions()
     elif arch is not None and arch != _state["requested"]:
         raise ConfigError(
             f"Taichi already runs on '{_state['requested']}' in this process; "
             f"cannot switch to '{arch}'"
         )
     return running_arch()
+
+
+def _one_line_source_positions():
+    """Taichi 1.7 formats, for every node of every kernel it builds (each process builds every
+    kernel's AST again, to look it up in its kernel cache), its source excerpt wrapped at 80
+    columns and underlined with carets, as debug information that is read only when something
+    fails: 0.7 s of a 5.4 s warm start (measured: `python main.py --headless --duration 0.034
+    --out f.png`, 4.6 s with this). Here a node's position is its file, line and that line;
+    while an exception is being handled (Taichi reporting a kernel's error) Taichi's own full
+    excerpt is kept. Left alone where the method is not Taichi 1.7's."""
+    context = getattr(ast_transformer_utils, "ASTTransformerContext", None)
+    full = getattr(context, "get_pos_info", None)
+    if full is None or getattr(full, "one_line", False):
+        return
+
+    def get_pos_info(self, node):
+        if sys.exc_info()[0] is not None:
+            return full(self, node)
+        line, name = node.lineno + self.lineno_offset, self.func.func.__name__
+        return f'File "{self.file}", line {line}, in {name}:\n{self.src[node.lineno - 1]}\n'
+
+    get_pos_info.one_line = True
+    context.get_pos_info = get_pos_info
 
 
 def _cache_options():

@@ -69,3 +69,21 @@ def test_cuda_first_where_the_nvidia_driver_and_device_exist(machine):
 
 def test_the_offered_arches_leave_out_the_crashing_ones():
     assert runtime.CHOICES == ("auto", "cpu", "cuda", "vulkan", "metal")
+
+
+def test_a_kernel_error_still_shows_taichi_s_underlined_excerpt(ti_cpu):
+    """Source positions are one line while kernels build (runtime._one_line_source_positions)
+    and Taichi's full excerpt, carets included, when a kernel fails to build."""
+    ti = ti_cpu
+    from taichi.lang.ast import ast_transformer_utils
+
+    assert ast_transformer_utils.ASTTransformerContext.get_pos_info.one_line
+    x = ti.field(ti.f32, shape=4)
+
+    @ti.kernel
+    def broken():
+        for i in x:
+            x[i] = not_defined + 1.0  # noqa: F821
+
+    with pytest.raises(Exception, match=r"(?s)line \d+, in broken.*not_defined.*\^{11}"):
+        broken()
