@@ -22,8 +22,8 @@ import taichi as ti
 from ..config.errors import TooManyFields
 
 TREE_LIMIT = 512  # kMaxNumSnodeTreesLlvm
-# trees held before a new owner triggers a reclaim: room left for one more simulation (about 20
-# trees), the fields Taichi and GGUI make for themselves and a margin
+# trees held before a new owner triggers a reclaim: room left for one more simulation (a bucket
+# run holds 14), the fields Taichi and GGUI make for themselves and a margin
 RECLAIM_AT = 320
 REFUSE_AT = 440  # held after a reclaim: a new owner is refused rather than crash in Taichi
 _state = {"live": 0}  # trees made here and not yet destroyed

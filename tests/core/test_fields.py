@@ -4,9 +4,11 @@ most 512 SNode trees a process and crashed a test worker past them. A block's fi
 live one keeps stepping, and too many alive at once is one clear error, not a segfault."""
 
 import gc
+import re
 
 import numpy as np
 import pytest
+from conftest import ROOT
 
 from taichi_sph import Simulation
 from taichi_sph.config.errors import TooManyFields
@@ -81,3 +83,17 @@ def test_too_many_simulations_alive_is_one_clear_error(ti_cpu, monkeypatch):
     with pytest.raises(TooManyFields, match=r"at most 512 field trees .* still alive hold \d+"):
         tank()
     assert keep.state()["x"].shape[0] == keep.particle_count
+
+
+def test_no_field_is_made_outside_a_fields_block():
+    """`ti.field(...)` and its kin put a field in a tree Taichi never frees: the package makes
+    every field through core/fields.py."""
+    made = re.compile(r"\bti\.(?:Vector\.|Matrix\.|Struct\.)?field\(")
+    found = [
+        f"{path.relative_to(ROOT)}:{number}"
+        for path in sorted((ROOT / "taichi_sph").rglob("*.py"))
+        if path.name != "fields.py"
+        for number, line in enumerate(path.read_text().splitlines(), 1)
+        if made.search(line)
+    ]
+    assert found == []
