@@ -30,6 +30,7 @@ _state = {"live": 0}  # trees made here and not yet destroyed
 _released = []  # trees whose owner is gone, destroyed at the next reclaim
 _building = []  # the ledgers of the owners being built, innermost last
 _open = []  # the Fields blocks open now, innermost last
+_PROCESS = []  # the trees of fields declared outside any owner: kept for the process's life
 
 
 class Ledger:
@@ -48,9 +49,6 @@ class Ledger:
             yield self
         finally:
             _building.remove(self)
-
-
-_PROCESS = []  # the trees of fields declared outside any owner: kept for the process's life
 
 
 def _release(trees):

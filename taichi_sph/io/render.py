@@ -70,9 +70,8 @@ class Renderer:
     def __init__(self, sim, size, panel_width=0, style=STYLES[0]):
         if style not in STYLES:
             raise ConfigError(f"render: {style!r} is not a style: {' or '.join(STYLES)}")
-        self.sim = (
-            sim  # read through its public API only: scene, spacing, view(), sink(), pointer()
-        )
+        # read through its public API only: scene, spacing, view(), sink(), pointer()
+        self.sim = sim
         self.width, self.height = int(size[0]), int(size[1])
         self.panel_width = int(panel_width)
         w, h = sim.scene.domain

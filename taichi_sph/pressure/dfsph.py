@@ -247,10 +247,9 @@ class TimeStepDFSPH(PressureSolver):
             self.factor, self.neighbour_count = scalar(), scalar(ti.i32)
             self.source, self.p_rho2 = scalar(), scalar()
             self.pair_count = scalar(ti.i32)
-            self.pair = fields.scalar(
-                ti.i32, (size, self.max_pairs)
-            )  # j of each pair in the support
-            self.pair_gradient = fields.vector(2, ti.f32, (size, self.max_pairs))  # V grad W_ij
+            # each particle's pairs within the support: j, and V grad W_ij
+            self.pair = fields.scalar(ti.i32, (size, self.max_pairs))
+            self.pair_gradient = fields.vector(2, ti.f32, (size, self.max_pairs))
             self.accel, self.v_star, self.a_forces = vector(), vector(), vector()
             self.residual = fields.scalar(ti.f32)  # sum of the compression left over a pass
             self.chebyshev = fields.scalar(ti.f32)
