@@ -36,6 +36,7 @@ class SmoothingKernels:
         self.cubic_coef = 40.0 / (7.0 * math.pi * h * h)  # the 2D cubic spline, h its support
         # Akinci et al. 2013's cohesion spline, 2D-normalised (reference.akinci_cohesion)
         self.akinci_coef = reference.AKINCI_COHESION_2D / (math.pi * h**8)
+        self.adhesion_coef = reference.AKINCI_ADHESION_2D / h**2.25  # reference.akinci_adhesion
 
     @ti.func
     def quartic(self, r2):
@@ -107,6 +108,16 @@ class SmoothingKernels:
             w = self.akinci_coef * (2.0 * cubic - h**6 / 64.0)
         elif r < h:
             w = self.akinci_coef * cubic
+        return w
+
+    @ti.func
+    def akinci_adhesion(self, r):
+        """Akinci et al. 2013's adhesion spline (reference.akinci_adhesion): 0 inside h / 2 and
+        from h, largest at 3h / 4."""
+        h = self.support
+        w = 0.0
+        if r > 0.5 * h and r < h:
+            w = self.adhesion_coef * ti.max(-4.0 * r * r / h + 6.0 * r - 2.0 * h, 0.0) ** 0.25
         return w
 
     @ti.func

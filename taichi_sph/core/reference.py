@@ -120,6 +120,21 @@ def akinci_cohesion(r, h):
     return np.where(r <= 0.5 * h, c * inner, np.where(r < h, c * cubic, 0.0))
 
 
+AKINCI_ADHESION_2D = 0.007 * 65.0 / 42.0  # over h^2.25: the 3D 0.007 / h^3.25, 2D-normalised
+
+
+def akinci_adhesion(r, h):
+    """Akinci et al. 2013's adhesion spline (their eq. 7), normalised in 2D: A(r) =
+    0.007 x 65/42 / h^2.25 x (-4 r^2 / h + 6 r - 2 h)^(1/4) for h/2 < r <= h, else 0 (the 3D
+    constant 0.007 / h^3.25 scaled so that its plane integral equals the 3D one over space:
+    the factor 65/42 of TrixiParticles PR #1259, ../shared/notes/surface-tension.md section
+    2). 0 inside h/2, largest at 3h/4."""
+    r = np.asarray(r, dtype=np.float64)
+    inside = (r > 0.5 * h) & (r < h)
+    shape = np.maximum(-4.0 * r * r / h + 6.0 * r - 2.0 * h, 0.0) ** 0.25
+    return np.where(inside, AKINCI_ADHESION_2D / h**2.25 * shape, 0.0)
+
+
 def lattice_sum(kernel, spacing, h, packing="square", steps=None):
     """Sum of kernel(|x|) over a lattice of the given spacing, centred on a node."""
     return float(

@@ -7,6 +7,10 @@ do, at the paper's resolution (625 particles in the square drop) and at 4x that 
 - Rayleigh: the mode-2 oscillation of a slightly elliptic drop, whose undamped angular
   frequency in 2D is omega^2 = n (n^2 - 1) sigma / (rho R^3) with n = 2 (Rayleigh 1879, the
   cylinder's form; Lamb, Hydrodynamics, sec. 274).
+- Contact angle (models that wet the walls): a sessile drop on a floor, no gravity, against
+  the angle asked for, from two starts: the paper's square set down on the floor, which must
+  spread out to angles below about 125 degrees (the advancing angle), and a film of the same
+  area, which must draw back to angles above about 70 (the receding one).
 
 Each runs on the drop scene's physics (sigma, rho, viscosity, no gravity) with the scene's
 default pressure solver unless one is named, and again with the time step 10 % shorter
@@ -27,7 +31,7 @@ from ..config.errors import ConfigError, SimulationDiverged
 from ..config.scene import Scene
 from ..io.recorder import advance_through, frame_times
 from ..simulation import Simulation
-from .metrics import roundness
+from .metrics import contact_angle, roundness
 
 MODELS = registry.SURFACE_TENSION.live_methods()  # every registered model the window offers
 RESOLUTIONS = (625, 2500)  # particles in the paper's 0.02 m square drop
@@ -38,6 +42,12 @@ RAYLEIGH_STRAIN = 0.06  # the elliptic start: semi-axes R (1 + e) and R / (1 + e
 ROUND_SECONDS = 1.0
 LAPLACE_SETTLE, LAPLACE_SECONDS = 0.15, 0.35  # average the pressure over [settle, seconds]
 RAYLEIGH_PERIODS = 2.5  # how long the elliptic drop is watched, in Rayleigh periods
+CONTACT_ANGLES = (30.0, 90.0, 150.0)  # degrees, asked of the models that wet the walls
+SESSILE_DOMAIN = (0.1, 0.04)  # m, walled
+SESSILE_SECONDS, SESSILE_AVERAGE = 1.5, 0.5  # the angle averaged over the last 0.5 s
+# (width, height) m of the start on the floor: the square drop, and a film of its area
+SESSILE_STARTS = {"advancing": (0.02, 0.02), "receding": (0.04, 0.01)}
+CONTACT_ANGLE_TOLERANCE = 5.0  # degrees
 # Each check runs at these time_step_factors: its figure is the first's, its spread the two's
 TIME_STEP_FACTORS = (1.0, 0.9)
 ROUNDNESS_TOLERANCE = 0.01  # the spread of a roundness that still reads as a result
@@ -73,6 +83,8 @@ class Check:
             return ROUNDNESS_TOLERANCE
         if self.test == "laplace slope":
             return 0.05
+        if self.test == "contact angle":
+            return CONTACT_ANGLE_TOLERANCE / self.expected
         return 0.10 if self.resolution <= RESOLUTIONS[0] else 0.05
 
     @property
@@ -280,6 +292,55 @@ def rayleigh_check(model, resolution, solver=None, arch=None, step=1.0):
     )
 
 
+def sessile_scene(width, height):
+    """A walled SESSILE_DOMAIN with the drop scene's physics (no gravity) and a block of water
+    `width` x `height` on the middle of its floor."""
+    drop = Scene.load("drop")
+    left = 0.5 * (SESSILE_DOMAIN[0] - width)
+    return Scene.from_dict(
+        {
+            "name": "sessile",
+            "domain": {"size": list(SESSILE_DOMAIN), "walls": True},
+            "fluid": [{"min": [left, 0.0], "max": [left + width, height]}],
+            "params": {**drop.params, "duration": SESSILE_SECONDS},
+        }
+    )
+
+
+def wets_walls(model):
+    """Whether the registered surface-tension `model` has a contact angle (an adhesion)."""
+    method = registry.SURFACE_TENSION[model].method
+    return method is not None and method.adhesion
+
+
+def contact_angle_check(model, resolution, angle, start, solver=None, arch=None, step=1.0):
+    """A sessile drop asked to meet the floor at `angle` degrees, from the SESSILE_STARTS
+    `start`, on the lattice spacing of `resolution`: its contact angle (metrics.contact_angle)
+    averaged over the last SESSILE_AVERAGE s."""
+    width, height = SESSILE_STARTS[start]
+    particles = max(16, round(width * height / spacing(resolution) ** 2))
+    sim = simulation(
+        sessile_scene(width, height),
+        solver,
+        arch,
+        particles=particles,
+        surface_tension=model,
+        contact_angle=angle,
+        time_step_factor=step,
+    )
+    series, note = watch(sim, SESSILE_SECONDS, 30, lambda s: contact_angle(s["x"], sim.spacing))
+    late = [a for t, a in series if t >= SESSILE_SECONDS - SESSILE_AVERAGE - 1e-9]
+    measured = float(np.mean(late)) if note == "held" else float("nan")
+    if note == "held":
+        note = f"{start}: from a {1000 * width:.0f} x {1000 * height:.0f} mm block"
+        if not math.isfinite(measured):
+            note += "; the drop left the floor"
+    return Check(
+        "contact angle", model, sim.particle_count, resolution, 0.0, angle, measured, "deg",
+        note, series,
+    )  # fmt: skip
+
+
 def with_spread(first, others):
     """`first` with its spread over the same checks at the other steps, marked as noise in its
     note where the spread exceeds its tolerance."""
@@ -313,6 +374,14 @@ def checks(models, resolutions, solver=None, arch=None):
             yield _named(with_spread(slopes[0], slopes[1:]), name)
             rayleigh = [rayleigh_check(model, resolution, solver, arch, f) for f in steps]
             yield _named(with_spread(rayleigh[0], rayleigh[1:]), name)
+            if wets_walls(model):
+                for angle in CONTACT_ANGLES:
+                    for start in SESSILE_STARTS:
+                        sessile = [
+                            contact_angle_check(model, resolution, angle, start, solver, arch, f)
+                            for f in steps
+                        ]
+                        yield _named(with_spread(sessile[0], sessile[1:]), name)
 
 
 def _named(check, solver):
@@ -367,8 +436,11 @@ def line(check):
         "laplace": f"round drop R = {1000 * check.radius:.1f} mm, interior pressure vs sigma/R",
         "laplace slope": "sigma from the round drops' pressures (slope over 1/R)",
         "rayleigh": f"elliptic drop R = {1000 * check.radius:.1f} mm, mode-2 period vs Rayleigh",
+        "contact angle": "sessile drop, contact angle vs the one asked",
     }[check.test]
     error = "" if check.test == "roundness" else f" ({100 * check.error:+.1f} %)"
+    if check.test == "contact angle":
+        error = f" ({check.measured - check.expected:+.1f} deg)"
     if math.isfinite(check.spread):
         unit = "" if check.test == "roundness" else " %"
         error += f" [spread {_spread_text(check)}{unit}]"

@@ -56,6 +56,23 @@ def test_akinci_cohesion_is_2d_normalised_with_its_repulsive_core():
     assert moment / 3.0 == pytest.approx(395.0 / (25536.0 * math.pi) * H * H, rel=1e-4)
 
 
+def test_akinci_adhesion_is_2d_normalised_and_lives_between_half_the_support_and_it():
+    """The plane integral equals the 3D spline's over space (0.01578 at h = 1, its constant
+    0.007 x 65/42); 0 up to h / 2 and from h, largest at 3h / 4, the same at every h once
+    scaled by h^2."""
+    r = np.linspace(0.5, 1.0, 400001)
+    in_space = float(
+        np.sum(4 * math.pi * r**2 * 0.007 * np.maximum(-4 * r * r + 6 * r - 2, 0) ** 0.25)
+        * (r[1] - r[0])
+    )
+    assert radial_integral(ref.akinci_adhesion, 1.0) == pytest.approx(in_space, rel=1e-4)
+    assert radial_integral(ref.akinci_adhesion, H) == pytest.approx(in_space, rel=1e-4)
+    a = ref.akinci_adhesion(np.array([0.0, 0.3, 0.5, 0.75, 1.0, 1.2]) * H, H)
+    assert a[0] == a[1] == a[2] == a[4] == a[5] == 0.0
+    samples = np.linspace(0.0, H, 10001)
+    assert samples[np.argmax(ref.akinci_adhesion(samples, H))] == pytest.approx(0.75 * H, rel=1e-3)
+
+
 @pytest.mark.parametrize("ratio, expected", [(2.0, 1.0146), (2.5, 0.9947), (3.0, 1.0021)])
 def test_lattice_sums(ratio, expected):
     # sum of W V over a lattice is the notes' figure (physics.md), within 2 % of 1 for eq. 6;
@@ -97,7 +114,7 @@ def test_taichi_kernels_agree_with_numpy(ti_cpu):
     kernels = SmoothingKernels(H)
     rng = np.random.default_rng(0)
     dx = rng.uniform(-1.1 * H, 1.1 * H, size=(500, 2)).astype(np.float32)
-    out = np.zeros((500, 12), np.float32)
+    out = np.zeros((500, 13), np.float32)
 
     @ti.kernel
     def evaluate(dx: ti.types.ndarray(), out: ti.types.ndarray()):
@@ -121,8 +138,9 @@ def test_taichi_kernels_agree_with_numpy(ti_cpu):
                 c[0],
                 c[1],
                 kernels.akinci_cohesion(r),
+                kernels.akinci_adhesion(r),
             ]
-            for k in ti.static(range(12)):
+            for k in ti.static(range(13)):
                 out[i, k] = values[k]
 
     evaluate(dx, out)
@@ -140,6 +158,7 @@ def test_taichi_kernels_agree_with_numpy(ti_cpu):
             ref.cubic(r, H),
             *ref.cubic_gradient(d64, H).T,
             ref.akinci_cohesion(r, H),
+            ref.akinci_adhesion(r, H),
         ],
         axis=1,
     )

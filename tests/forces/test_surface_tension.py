@@ -141,3 +141,24 @@ def test_akinci_drop_ends_round_and_keeps_its_momentum_and_spin(ti_cpu, packing)
     assert np.abs(s["v"].mean(axis=0)).max() < 1e-7
     out, drift, omega = _spread(sim)
     assert out == 0.0 and abs(omega) < 0.01
+
+
+def test_the_adhesion_work_is_the_kirkwood_buff_sum_of_a_wall_and_a_fluid():
+    """W per unit beta between a fluid half-lattice and a wall half-lattice in contact, summed
+    pair by pair (phi = -m Psi int_r^h A ds), converges on `adhesion_work_factor`'s integral:
+    11 % apart at h = 2 spacings (the lattice's share), 2.2 % at 4, under 1.5 % at 8."""
+    from taichi_sph.core.reference import akinci_adhesion
+    from taichi_sph.forces.surface_tension.akinci2013 import adhesion_work_factor
+
+    h, mass, spacing = 2.0e-3, 1.3e-3, 0.25e-3
+    s = np.linspace(0.0, h, 40001)
+    a = akinci_adhesion(s, h)
+    outward = np.concatenate([[0.0], np.cumsum(0.5 * (a[1:] + a[:-1]) * np.diff(s))])
+    reach, rows = int(h / spacing) + 2, int(h / spacing) + 1
+    columns = range(-reach, reach + 1)
+    wall = np.array([(k * spacing, -(row + 0.5) * spacing) for k in columns for row in range(rows)])
+    column = np.array([(0.0, (row + 0.5) * spacing) for row in range(rows)])
+    r = np.hypot(*(column[:, None, :] - wall[None, :, :]).reshape(-1, 2).T)
+    phi = -mass * mass * np.interp(r, s, outward[-1] - outward)  # per unit beta
+    work = -phi.sum() / spacing  # per unit length of the wall: one column a spacing
+    assert work == pytest.approx(adhesion_work_factor(mass, spacing, h), rel=0.015)

@@ -161,3 +161,27 @@ def test_run_prints_and_writes_its_table(tmp_path, monkeypatch, capsys):
         )
     else:
         assert (tmp_path / "out" / "validate.png").stat().st_size > 10_000
+
+
+@pytest.mark.parametrize("angle", [60.0, 90.0, 130.0])
+def test_the_contact_angle_of_a_circular_cap(angle):
+    """Particles a spacing apart filling a circular cap that meets the floor at `angle` (their
+    centres half a spacing inside its arc and above the floor): the metric reads the angle."""
+    from taichi_sph.tools.metrics import contact_angle
+
+    dx, radius = 4e-4, 0.012
+    centre_y = -radius * math.cos(math.radians(angle))
+    across, up = np.arange(-40, 41) * dx, (np.arange(80) + 0.5) * dx  # 16 mm each side, 32 up
+    x = np.stack(np.meshgrid(across, up), axis=-1).reshape(-1, 2)
+    cap = x[np.hypot(x[:, 0], x[:, 1] - centre_y) < radius - 0.5 * dx] + [0.05, 0.0]
+    assert contact_angle(cap, dx) == pytest.approx(angle, abs=3.0)
+    assert math.isnan(contact_angle(cap + [0.0, 2 * dx], dx))  # off the floor
+
+
+def test_akinci_adhesion_draws_a_film_back_to_the_asked_right_angle(ti_cpu):
+    """Measured 90.6 degrees with DFSPH (89.8 at a 10 % shorter step), 90.0 with WCSPH: the
+    receding angle is the asked one at 90 degrees (docs/surface-tension.md#contact-angles
+    has the angles where it is not)."""
+    check = validate.contact_angle_check("akinci", 625, 90.0, "receding", solver="dfsph")
+    assert check.note.startswith("receding")
+    assert check.measured == pytest.approx(90.0, abs=validate.CONTACT_ANGLE_TOLERANCE)

@@ -40,7 +40,17 @@ start lattice's pairs across a cut is within 4 % of the integral: the lattice is
 cause). Why a pairwise SPH cohesion
 delivers about three times its Kirkwood-Buff sigma is open; 4 is that measured factor.
 
-Adhesion to the walls (the paper's third term) is not built: issue 20's contact angles.
+Adhesion to the walls, the paper's eq. 6: a_i = -beta sum_b Psi_b A(|x_ib|) x_ib / |x_ib| over
+the wall particles b within the SPH support (Psi_b = rho0 V_b, the wall particle's mass; A the
+adhesion spline, 2D-normalised: core/reference.py `akinci_adhesion`). It is a wall term, so
+both solvers evaluate it in their own wall loops, and the walls' loads and the bodies feel it
+back. beta is not set by hand: `contact_angle` theta gives it by Young and Dupre, the work of
+adhesion W = sigma (1 + cos theta), with W the 2D Kirkwood-Buff sum of the pair potential
+between a fluid half-plane and a wall half-plane in contact (`adhesion_work_factor`) and sigma
+the cohesion's own Kirkwood-Buff tension (the asked sigma over DELIVERED_PER_SIGMA), so that
+what the cohesion delivers beyond its sum the adhesion does too. theta = 180 degrees: no
+adhesion (the wall is a surface the water does not wet). Measured by `validate`'s sessile
+drop (docs/surface-tension.md#contact-angles).
 """
 
 import math
@@ -61,6 +71,19 @@ from .colour_field import ColourField
 DELIVERED_PER_SIGMA = 4.0
 
 
+def adhesion_work_factor(kernel_mass, spacing, h):
+    """The work of adhesion per unit beta (J/m per unit coefficient) of a flat wall.
+
+    The adhesion's pair force on a fluid particle of mass m from a wall particle of mass Psi
+    is beta m Psi A(r), attractive; its potential phi(r) = -beta m Psi int_r^h A ds. Between
+    a fluid half-plane and a wall half-plane in contact, of number densities 1 / spacing^2
+    each, the energy per unit length is (1 / spacing^4) int over the pairs = -(2 / 3)
+    (m Psi / spacing^4) beta int_0^h r^3 A dr (the 2D Kirkwood-Buff sum of becker2007's
+    `cohesion_line_tension_factor`, between two media), so W = beta times this."""
+    n_m = kernel_mass / spacing**2  # the fluid's and the wall's mass per unit area
+    return 2.0 / 3.0 * n_m * n_m * reference.radial_moment(reference.akinci_adhesion, h, 3)
+
+
 def akinci_pair_weight(r, h):
     """C(r) / r, the weight of x_ij in the cohesion sum (0 at r = 0)."""
     safe = r + (r == 0.0)
@@ -79,16 +102,26 @@ class SurfaceTension_Akinci2013(SurfaceTension):
             "Akinci: reach of the cohesion and curvature terms, in particle spacings "
             "(SPlisHSPlasH: the SPH support, 2; measured, docs/surface-tension.md)",
             layout=True,
-        )
+        ),
+        "contact_angle": Param(
+            float,
+            180.0,
+            0.0,
+            180.0,
+            "deg",
+            "Akinci: the angle at which the water meets the walls, that the adhesion is set "
+            "for (Young-Dupre; 180: no adhesion)",
+            tune=("plus", 15.0),
+        ),
     }
-    particle_term = has_passes = True
+    particle_term = has_passes = wall_term = adhesion = True
     # Twice the base's: measured (base.py) the drop held at 100 x sigma up to 4, and at 1 its
     # mode-2 period moved from +7.7 to +3.4 % (625) and -12.1 to +1.3 % (2,500), roundness
     # 0.968; headless the drop runs 0.9 x real time instead of 0.6
     CAPILLARY = 1.0
 
     def __init__(self, context):
-        super().__init__(context, "gamma", "cohesion")
+        super().__init__(context, "gamma", "cohesion", "adhesion")
         self.kernels = SmoothingKernels(context.layout["akinci_range"] * context.spacing)
         # the grid's cells around a particle that hold every neighbour within the reach (the
         # grid is rebinned every step under DFSPH, and its cells hold a skin under WCSPH)
@@ -107,6 +140,11 @@ class SurfaceTension_Akinci2013(SurfaceTension):
         k = params["sigma"] / (ctx.kernel_mass / ctx.spacing**2 * factor)
         self.c.cohesion[None] = k / DELIVERED_PER_SIGMA
         self.c.gamma[None] = k / DELIVERED_PER_SIGMA / ctx.kernel_mass
+        # Young-Dupre: W = sigma (1 + cos theta), sigma the cohesion's Kirkwood-Buff tension
+        cohesion_sigma = params["sigma"] / DELIVERED_PER_SIGMA
+        work = cohesion_sigma * (1.0 + math.cos(math.radians(params["contact_angle"])))
+        factor = adhesion_work_factor(ctx.kernel_mass, ctx.spacing, ctx.support_radius)
+        self.c.adhesion[None] = max(0.0, work) / factor
 
     @ti.func
     def prepare(self, n):
@@ -139,6 +177,13 @@ class SurfaceTension_Akinci2013(SurfaceTension):
     @ti.func
     def particle(self, i):
         return self.accel[i]
+
+    @ti.func
+    def wall_pair(self, i, b, x_ib, r2, r, rho_b):
+        """Adhesion (eq. 6): -beta Psi_b A(r) x_ib / r, Psi_b the wall particle's mass."""
+        psi = self.context.boundary.mass[b]
+        a = self.c.adhesion[None] * psi * self.context.kernels.akinci_adhesion(r)
+        return -a / ti.max(r, 1e-12) * x_ib
 
     def bulk_pressure(self, x, inner):
         """The cohesion's mean virial pressure at the particles `inner` (becker2007's

@@ -23,6 +23,7 @@ class SurfaceTension(Force):
     # (Becker): at 1 its mode-2 decay at 2,500 particles rose from 1.2 to 1.8 times the
     # viscous rate (a larger step damps more), past the 1.5 the issue allows.
     CAPILLARY = 0.5
+    adhesion = False  # True: it wets the walls at its `contact_angle` (validate's sessile drop)
 
     def __init__(self, context, *coefficients):
         super().__init__(context)
