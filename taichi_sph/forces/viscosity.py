@@ -8,6 +8,18 @@ from ..core.timestep import NO_LIMIT
 from .base import Force
 from .drag import laplacian_drag
 
+# The explicit step's bound on the viscosity, dt <= VISCOUS h^2 / nu (h the smoothing length,
+# half the support). Derived, not the textbook 0.125 (Morris et al. 1997): the term is the
+# discrete diffusion dv_i/dt = nu sum_j V (v_j - v_i) lap W_ij (walls add to the diagonal), and
+# an explicit step of it is stable while dt nu lambda_max <= 2. Gershgorin's bound, lambda <=
+# 2 sum_j V lap W_ij, holds for any neighbourhood a lattice's: 2 / that is 0.40 h^2 / nu (square)
+# and 0.45 (hexagonal) at a support of 2 spacings, 0.34 and 0.39 at 3; the uniform lattice's
+# highest Fourier mode gives 0.58 and 0.68 (tests/forces/test_viscosity.py computes them).
+# 0.2 keeps half the smallest bound as a margin. Measured: where it binds (the drop scene's
+# nu = 1e-4), Brackbill's and Akinci's drops took 1,250 steps a second at 0.125 and 946 at
+# 0.25, the default scenes none fewer (CFL binds them).
+VISCOUS = 0.2
+
 
 @ti.data_oriented
 class Viscosity_Mueller2003(Force):
@@ -43,8 +55,8 @@ class Viscosity_Mueller2003(Force):
 
     @ti.pyfunc
     def time_step_limit(self, smoothing_length, max_speed, max_acceleration):
-        """dt <= 0.125 h^2 / nu, h the smoothing length."""
+        """dt <= VISCOUS h^2 / nu, h the smoothing length (the module's VISCOUS)."""
         dt = NO_LIMIT
         if self.c.kinematic_viscosity[None] > 0.0:
-            dt = 0.125 * smoothing_length * smoothing_length / self.c.kinematic_viscosity[None]
+            dt = VISCOUS * smoothing_length * smoothing_length / self.c.kinematic_viscosity[None]
         return dt

@@ -115,10 +115,13 @@ class SurfaceTension_Akinci2013(SurfaceTension):
         ),
     }
     particle_term = has_passes = wall_term = adhesion = True
-    # Twice the base's: measured (base.py) the drop held at 100 x sigma up to 4, and at 1 its
-    # mode-2 period moved from +7.7 to +3.4 % (625) and -12.1 to +1.3 % (2,500), roundness
-    # 0.968; headless the drop runs 0.9 x real time instead of 0.6
-    CAPILLARY = 1.0
+    # 1.5 times the base's: the 0.8 ms step (625 particles) every figure of this model was
+    # measured at, when the viscous limit bound at 0.125 h^2 / nu. With that limit derived
+    # (viscosity.py) the capillary one at 1 (1.06 ms) bound instead, and the mode-2 period
+    # read +8.5 and +5.6 % at the two steps (625) against +3.4 and +4.8 %; at 2,500 the fit is
+    # noise at either step (-11 and +35 % at 1; +1.3 and -10 % before, -21 and -27 % at 0.75:
+    # the drop is overdamped there). The drop held at 100 x sigma up to 4 (base.py).
+    CAPILLARY = 0.75
 
     def __init__(self, context):
         super().__init__(context, "gamma", "cohesion", "adhesion")

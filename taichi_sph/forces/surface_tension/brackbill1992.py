@@ -73,10 +73,14 @@ class SurfaceTension_Brackbill1992(SurfaceTension):
         ),
     }
     particle_term = has_passes = True
-    # Twice the base's: measured (base.py) the drop held at 100 x sigma up to 4, and at 1 its
-    # mode-2 period moved from +2.2 to +2.9 % (625) and +10.3 to +11.1 % (2,500), its
-    # roundness 0.974; headless the drop runs 2.2 x real time instead of 1.6
-    CAPILLARY = 1.0
+    # Four times the base's, half the 4 at which the drop held at 100 x sigma (base.py): a
+    # margin of 2. Measured at 2 against 1 (DFSPH, one sitting, the viscous limit at 0.25): the
+    # mode-2 period +1.4 % at both steps against +2.9 and +4.9 % (625), +12.6 and +12.2 %
+    # against +11.1 and +10.9 % (2,500), decay 0.42 against 0.40 times the viscous rate; the
+    # square drop 0.977-0.991 round from the square, hexagonal and jittered starts; 100 x sigma
+    # held in both solvers; the drop 4.4 x real time headless instead of 2.5. (From 1 to 2
+    # Akinci's period moved by 12 % with the step: it stays at 1.)
+    CAPILLARY = 2.0
 
     def __init__(self, context, curvature="csf"):
         super().__init__(context, "normal_threshold", "surface_viscosity")
