@@ -1,6 +1,8 @@
 """The window's keys, driven without a window: each key does what its help says and
 prints exactly one line."""
 
+import math
+
 import imageio.v3 as iio
 import pytest
 from conftest import ROOT
@@ -205,6 +207,27 @@ def test_p_selects_and_arrows_tune_the_parameter(controller, capsys):
     controller.press("k")
     assert sim.params["gravity"] == pytest.approx(10.81)
     assert sim.coefficients()["gravity"] == pytest.approx(10.81)  # applied to the running solver
+
+
+def test_p_offers_akincis_contact_angle_and_the_arrows_set_its_adhesion(controller, capsys):
+    """With Akinci's model on, its contact angle is tunable: 180 degrees is no adhesion, and
+    each Down wets the walls more (15 degrees a press), the running model's beta following."""
+    sim = controller.sim
+    sim.set_param("surface_tension", "akinci")
+    assert "contact_angle" in sim.tunable_params()
+    controller.param = "contact_angle"
+    adhesion = "SurfaceTension_Akinci2013.adhesion"
+    assert sim.coefficients()[adhesion] == 0.0
+    controller.press("Down")
+    assert sim.params["contact_angle"] == pytest.approx(165.0)
+    weak = sim.coefficients()[adhesion]
+    for _ in range(5):
+        controller.press("j")
+    assert sim.params["contact_angle"] == pytest.approx(90.0)
+    # Young-Dupre: beta in proportion to 1 + cos(theta)
+    ratio = (1.0 + math.cos(math.radians(90.0))) / (1.0 + math.cos(math.radians(165.0)))
+    assert sim.coefficients()[adhesion] == pytest.approx(ratio * weak, rel=1e-5)
+    assert lines(capsys)[-1] == "contact_angle: 90"
 
 
 def test_p_offers_the_parameters_of_the_solver_in_force(controller, capsys):

@@ -70,7 +70,14 @@ def test_lists_are_rebuilt_before_anyone_outruns_the_skin(ti_cpu, solver):
     [
         ({}, "acoustic", 0.01),
         ({"viscosity": 1.0}, "viscous", 0.01),
-        ({"sigma": 1000.0, "surface_tension": "brackbill", "sound_speed": 3.0}, "capillary", 0.0),
+        # DFSPH: a WCSPH tank of this sigma (14,000 x water's, sound speed 3 m/s) throws a
+        # particle past its sound speed within 1-2 ms whatever the capillary fraction
+        # (within 21 steps at 1, in the first at Brackbill's 2): not this test's subject
+        (
+            {"sigma": 1000.0, "surface_tension": "brackbill", "pressure_solver": "dfsph"},
+            "capillary",
+            0.0,
+        ),
         ({"time_step_factor": 0.5}, "acoustic", 0.01),
     ],
 )

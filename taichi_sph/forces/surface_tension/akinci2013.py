@@ -120,7 +120,8 @@ class SurfaceTension_Akinci2013(SurfaceTension):
     # (viscosity.py) the capillary one at 1 (1.06 ms) bound instead, and the mode-2 period
     # read +8.5 and +5.6 % at the two steps (625) against +3.4 and +4.8 %; at 2,500 the fit is
     # noise at either step (-11 and +35 % at 1; +1.3 and -10 % before, -21 and -27 % at 0.75:
-    # the drop is overdamped there). The drop held at 100 x sigma up to 4 (base.py).
+    # the drop is overdamped there; its step there is 0.28 ms against the viscous 0.20 before).
+    # The drop held at 100 x sigma up to 4 (base.py).
     CAPILLARY = 0.75
 
     def __init__(self, context):

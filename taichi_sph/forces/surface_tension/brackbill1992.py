@@ -79,7 +79,10 @@ class SurfaceTension_Brackbill1992(SurfaceTension):
     # against +11.1 and +10.9 % (2,500), decay 0.42 against 0.40 times the viscous rate; the
     # square drop 0.977-0.991 round from the square, hexagonal and jittered starts; 100 x sigma
     # held in both solvers; the drop 4.4 x real time headless instead of 2.5. (From 1 to 2
-    # Akinci's period moved by 12 % with the step: it stays at 1.)
+    # Akinci's period moved by 12 % with the step: it has its own.) Where it binds WCSPH (sigma
+    # past about 300 N/m in a 1 cm tank) the run throws a particle past the sound speed at 1 as
+    # at 2, within 21 steps at 1 and in the first at 2; at 1,000 x water's sigma on the drop
+    # WCSPH stops with that named cause at both, DFSPH holds at both.
     CAPILLARY = 2.0
 
     def __init__(self, context, curvature="csf"):
