@@ -9,8 +9,9 @@ do, at the paper's resolution (625 particles in the square drop) and at 4x that 
   cylinder's form; Lamb, Hydrodynamics, sec. 274).
 - Contact angle (models that wet the walls): a sessile drop on a floor, no gravity, against
   the angle asked for, from two starts: the paper's square set down on the floor, which must
-  spread out to angles below about 125 degrees (the advancing angle), and a film of the same
-  area, which must draw back to angles above about 70 (the receding one).
+  spread out for angles below about 125 degrees (an advancing contact line) and draw back
+  above, and a film of the same area, which must draw back for angles above about 70 (a
+  receding one) and spread below.
 
 Each runs on the drop scene's physics (sigma, rho, viscosity, no gravity) with the scene's
 default pressure solver unless one is named, and again with the time step 10 % shorter
@@ -46,7 +47,7 @@ CONTACT_ANGLES = (30.0, 90.0, 150.0)  # degrees, asked of the models that wet th
 SESSILE_DOMAIN = (0.1, 0.04)  # m, walled
 SESSILE_SECONDS, SESSILE_AVERAGE = 1.5, 0.5  # the angle averaged over the last 0.5 s
 # (width, height) m of the start on the floor: the square drop, and a film of its area
-SESSILE_STARTS = {"advancing": (0.02, 0.02), "receding": (0.04, 0.01)}
+SESSILE_STARTS = {"square": (0.02, 0.02), "film": (0.04, 0.01)}
 CONTACT_ANGLE_TOLERANCE = 5.0  # degrees
 # Each check runs at these time_step_factors: its figure is the first's, its spread the two's
 TIME_STEP_FACTORS = (1.0, 0.9)
@@ -332,7 +333,7 @@ def contact_angle_check(model, resolution, angle, start, solver=None, arch=None,
     late = [a for t, a in series if t >= SESSILE_SECONDS - SESSILE_AVERAGE - 1e-9]
     measured = float(np.mean(late)) if note == "held" else float("nan")
     if note == "held":
-        note = f"{start}: from a {1000 * width:.0f} x {1000 * height:.0f} mm block"
+        note = f"from the {start} ({1000 * width:.0f} x {1000 * height:.0f} mm on the floor)"
         if not math.isfinite(measured):
             note += "; the drop left the floor"
     return Check(

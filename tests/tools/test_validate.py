@@ -182,6 +182,6 @@ def test_akinci_adhesion_draws_a_film_back_to_the_asked_right_angle(ti_cpu):
     """Measured 90.6 degrees with DFSPH (89.8 at a 10 % shorter step), 90.0 with WCSPH: the
     receding angle is the asked one at 90 degrees (docs/surface-tension.md#contact-angles
     has the angles where it is not)."""
-    check = validate.contact_angle_check("akinci", 625, 90.0, "receding", solver="dfsph")
-    assert check.note.startswith("receding")
+    check = validate.contact_angle_check("akinci", 625, 90.0, "film", solver="dfsph")
+    assert check.note == "from the film (40 x 10 mm on the floor)"
     assert check.measured == pytest.approx(90.0, abs=validate.CONTACT_ANGLE_TOLERANCE)
