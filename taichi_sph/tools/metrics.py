@@ -7,13 +7,23 @@ def roundness(x, bins=24):
     """Min over max of the outline radius in `bins` angular sectors about the centroid.
 
     1 for a disc of many particles; about 0.72 for the paper's 25 x 25 square."""
-    d = x - x.mean(axis=0)
+    centre = x.mean(axis=0)
+    radius = np.hypot(*(x[outline(x, centre, bins)] - centre).T)
+    return float(radius.min() / radius.max()) if radius.max() > 0 else 1.0
+
+
+def outline(x, centre, bins, start=-np.pi, span=2.0 * np.pi):
+    """Indices of the farthest particle from `centre` in each of `bins` equal angular sectors
+    of [start, start + span) that holds any (the outline of a blob, sector by sector); a
+    whole turn wraps round, a part of one keeps the angles past its ends in its end sectors."""
+    d = x - centre
     angle = np.arctan2(d[:, 1], d[:, 0])
+    sector = ((angle - start) / span * bins).astype(int)
+    sector = sector % bins if span >= 2.0 * np.pi else np.clip(sector, 0, bins - 1)
     radius = np.hypot(d[:, 0], d[:, 1])
-    sector = ((angle + np.pi) / (2 * np.pi) * bins).astype(int) % bins
-    outline = np.zeros(bins)
-    np.maximum.at(outline, sector, radius)
-    return float(outline.min() / outline.max()) if outline.max() > 0 else 1.0
+    order = np.lexsort((radius, sector))  # by sector, the farthest last
+    last = np.flatnonzero(np.diff(sector[order], append=-1) != 0)
+    return order[last]
 
 
 def hydrostatic_error(x, p, rest_density, gravity, surface_height, margin):
@@ -81,17 +91,8 @@ def contact_angle(x, spacing, floor=0.0, bins=36):
     if x[:, 1].min() > floor + spacing:
         return float("nan")
     base = np.array([x[:, 0].mean(), floor])
-    d = x - base
-    angle = np.arctan2(d[:, 1], d[:, 0])
-    radius = np.hypot(d[:, 0], d[:, 1])
-    sector = np.clip((angle / np.pi * bins).astype(int), 0, bins - 1)
-    keep = d[:, 1] > 2.0 * spacing
-    outline = []
-    for k in range(bins):
-        mine = np.flatnonzero(keep & (sector == k))
-        if len(mine):
-            outline.append(x[mine[np.argmax(radius[mine])]])
-    p = np.array(outline)
+    above = x[x[:, 1] - floor > 2.0 * spacing]
+    p = above[outline(above, base, bins, start=0.0, span=np.pi)]
     # Kasa's algebraic fit: x^2 + y^2 + D x + E y + F = 0
     a = np.column_stack([p[:, 0], p[:, 1], np.ones(len(p))])
     b = -(p[:, 0] ** 2 + p[:, 1] ** 2)

@@ -162,3 +162,42 @@ def test_the_adhesion_work_is_the_kirkwood_buff_sum_of_a_wall_and_a_fluid():
     phi = -mass * mass * np.interp(r, s, outward[-1] - outward)  # per unit beta
     work = -phi.sum() / spacing  # per unit length of the wall: one column a spacing
     assert work == pytest.approx(adhesion_work_factor(mass, spacing, h), rel=0.015)
+
+
+@pytest.mark.parametrize("model", ["becker", "akinci"])
+def test_a_films_cohesion_carries_the_kirkwood_buff_tension_of_its_coefficient(ti_cpu, model):
+    """The mechanical route against the sum that calibrates the cohesion: the pairs of a flat
+    film at rest (no gravity) carry through its middle the line tension that the Kirkwood-Buff
+    sum of the coefficient gives, n m k int r^4 W dr / (3 spacing^2) with the particles' own
+    mass (measured: Becker +5 %, Akinci +0 to +2 %, both solvers, at two steps; with the spiky
+    sums' lighter kernel mass the sum would read 27 % low)."""
+    from taichi_sph.config.scene import Scene
+    from taichi_sph.forces.surface_tension.akinci2013 import akinci_pair_weight
+    from taichi_sph.forces.surface_tension.becker2007 import (
+        KERNELS,
+        cohesion_line_tension_factor,
+    )
+
+    drop = Scene.load("drop")
+    film = Scene.from_dict(
+        {
+            "name": "film",
+            "domain": {"size": [0.1, 0.1], "walls": False},
+            "fluid": [{"min": [0.01, 0.04], "max": [0.09, 0.056]}],
+            "params": {**drop.params, "duration": 1.0},
+        }
+    )
+    sim = Simulation(
+        film.with_params(pressure_solver="wcsph", surface_tension=model, particles=1280),
+        arch="cpu",
+    )
+    cohesion = sim.method("surface_tension")
+    weight = akinci_pair_weight if model == "akinci" else KERNELS["quartic"]
+    factor = cohesion_line_tension_factor(weight, sim.spacing, cohesion.kernels.support)
+    kirkwood_buff = sim.mass / sim.spacing**2 * float(cohesion.c.cohesion[None]) * factor
+    sim.advance(0.05)
+    measured = []
+    for _ in range(5):
+        sim.advance(0.01)
+        measured.append(cohesion.film_tension(sim.state()["x"], (0.04, 0.06)))
+    assert np.mean(measured) == pytest.approx(kirkwood_buff, rel=0.08)

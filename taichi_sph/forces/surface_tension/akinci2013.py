@@ -37,8 +37,9 @@ Taken apart at 625 with WCSPH: the cohesion alone with K_ij = 1 delivers 2.6 tim
 brings it to 2.8, the curvature term (K_ij = 1) to 3.8, both to 5.0. So most of the excess is
 the pairwise cohesion's itself, like Becker's factor of 3 (the Kirkwood-Buff sum over the
 start lattice's pairs across a cut is within 4 % of the integral: the lattice is not the
-cause). Why a pairwise SPH cohesion
-delivers about three times its Kirkwood-Buff sigma is open; 4 is that measured factor.
+cause). The sum is right for a flat film (its cohesion's pairs carry 1.00-1.02 times the
+tension it gives: `film_tension`), so what the 4 matches is the drop's period, not its
+tension (docs/surface-tension.md#what-the-factors-measure); 4 is that measured factor.
 
 Adhesion to the walls, the paper's eq. 6: a_i = -beta sum_b Psi_b A(|x_ib|) x_ib / |x_ib| over
 the wall particles b within the SPH support (Psi_b = rho0 V_b, the wall particle's mass; A the
@@ -63,7 +64,7 @@ from ...core.fields import Fields
 from ...core.kernels import SmoothingKernels
 from .balance import NetForceAndTorque
 from .base import SurfaceTension
-from .becker2007 import cohesion_line_tension_factor, virial_pressure
+from .becker2007 import cohesion_line_tension_factor, virial_pressure, virial_tension
 from .colour_field import ColourField
 
 # What the cohesion delivers per sigma of its Kirkwood-Buff calibration, measured by the mode-2
@@ -184,10 +185,14 @@ class SurfaceTension_Akinci2013(SurfaceTension):
 
     @ti.func
     def wall_pair(self, i, b, x_ib, r2, r, rho_b):
-        """Adhesion (eq. 6): -beta Psi_b A(r) x_ib / r, Psi_b the wall particle's mass."""
-        psi = self.context.boundary.mass[b]
-        a = self.c.adhesion[None] * psi * self.context.kernels.akinci_adhesion(r)
-        return -a / ti.max(r, 1e-12) * x_ib
+        """Adhesion (eq. 6): -beta Psi_b A(r) x_ib / r, Psi_b the wall particle's mass; nothing
+        to evaluate at beta = 0 (the default contact angle, 180 degrees)."""
+        a = ti.Vector([0.0, 0.0])
+        beta = self.c.adhesion[None]
+        if beta > 0.0:
+            psi = self.context.boundary.mass[b]
+            a = -beta * psi * self.context.kernels.akinci_adhesion(r) / ti.max(r, 1e-12) * x_ib
+        return a
 
     def bulk_pressure(self, x, inner):
         """The cohesion's mean virial pressure at the particles `inner` (becker2007's
@@ -196,3 +201,10 @@ class SurfaceTension_Akinci2013(SurfaceTension):
         k = float(self.c.cohesion[None])
         support = self.kernels.support
         return virial_pressure(x, inner, k, akinci_pair_weight, support, self.context.rest_density)
+
+    def film_tension(self, x, window):
+        """The cohesion's share of a flat film's line tension (becker2007's `virial_tension`
+        with the pair weight C(r) / r; K_ij about 1 in a film at rest); the curvature term, not
+        central, is left out."""
+        k, support = float(self.c.cohesion[None]), self.kernels.support
+        return virial_tension(x, window, k, akinci_pair_weight, support, self.context.mass)

@@ -27,9 +27,14 @@ k is not a physical sigma, so it is calibrated from one: `cohesion_line_tension_
 `becker` delivers more than that sum says. Measured with DFSPH by the mode-2 period of an
 elliptic drop at 2,500 particles (`python main.py validate`), k from the sum alone gave
 2.85 sigma (period 41 % short), k / 2.6 a period 12 % short, k / 3.2 4 % long; so k is
-divided by DELIVERED_PER_SIGMA = 3, measured at the default cohesion_range of 5. Why the
-sum is off by 3 is open (the surface layer of an SPH drop is not the uniform fluid it
-assumes). `becker_paper` keeps the sum alone, as the paper would.
+divided by DELIVERED_PER_SIGMA = 3, measured at the default cohesion_range of 5. The sum
+itself is right: the cohesion's pairs in a flat film at rest carry 1.04-1.09 times the
+tension it gives (`virial_tension`, the mechanical route; tests/forces/test_surface_tension.py),
+so with the 3 a film's cohesion carries 0.45 sigma, and 0.35 sigma with the SPH pressure's
+share (WCSPH); what the 3 matches is the drop's mode-2 period, which rings 2.2-2.6 times as
+stiff as that tension (docs/surface-tension.md#what-the-factors-measure). Of the 3, a factor
+1.27 is the mass: n m above is the spiky sums' kernel mass, 0.785 of a particle's own.
+`becker_paper` keeps the sum alone, as the paper would.
 
 Known limits (`python main.py validate`, docs/surface-tension.md): at 625 particles the
 cohesion reaches almost half the drop's radius and the drop is overdamped (decay 6.9 1/s);
@@ -159,6 +164,12 @@ class SurfaceTension_Becker2007(SurfaceTension):
         kernel = KERNELS[self.kernel]
         return virial_pressure(x, inner, k, kernel, support, self.context.rest_density)
 
+    def film_tension(self, x, window):
+        """The cohesion's share of the line tension of a flat horizontal film (`virial_tension`),
+        N/m per interface."""
+        k, support = float(self.c.cohesion[None]), self.kernels.support
+        return virial_tension(x, window, k, KERNELS[self.kernel], support, self.context.mass)
+
 
 def virial_pressure(x, inner, k, kernel, support, rest_density):
     """The mean virial pressure of a pairwise cohesion at the particles `inner` of x (n, 2), in
@@ -172,3 +183,24 @@ def virial_pressure(x, inner, k, kernel, support, rest_density):
         r2 = ((x[chunk, None, :] - x[None, :, :]) ** 2).sum(axis=2)
         total += float((r2 * kernel(np.sqrt(r2), support)).sum())
     return -0.25 * rest_density * k * total / max(1, len(inner))
+
+
+def virial_tension(x, window, k, kernel, support, mass):
+    """The line tension (N/m, per interface) that a pairwise cohesion carries across a flat
+    horizontal film at positions x (n, 2), measured in the strip window = (x0, x1): the
+    mechanical route, sigma = (1/2) int (P_N - P_T) dy over the film's thickness (two
+    interfaces), with the pair part of the Irving-Kirkwood stress (Irving & Kirkwood 1950),
+    P_ab = (1 / A) sum_(i<j) x_ij,a F_ij,b. With F_ij = -m k W(r_ij) x_ij (eq. 12, the
+    particles' own mass m) and the pairs whose midpoints lie in the strip, of width L:
+    sigma = (1 / (2 L)) sum m k W(r_ij) (x_ij^2 - y_ij^2). It needs no fit and no pressure:
+    for a uniform fluid up to a sharp edge it is the Kirkwood-Buff sum that calibrates k
+    (`cohesion_line_tension_factor`); the SPH pressure's own share (the pressure pairs'
+    anisotropy at the surface) is not in it."""
+    x0, x1 = window
+    near = x[(x[:, 0] > x0 - support) & (x[:, 0] < x1 + support)]
+    d = near[:, None, :] - near[None, :, :]
+    r = np.sqrt((d**2).sum(axis=2))
+    middle = 0.5 * (near[:, None, 0] + near[None, :, 0])
+    pairs = np.triu(np.ones(r.shape, dtype=bool), 1) & (middle > x0) & (middle < x1)
+    anisotropy = (d[..., 0] ** 2 - d[..., 1] ** 2) * kernel(r, support)
+    return float(mass * k * anisotropy[pairs].sum() / (2.0 * (x1 - x0)))
