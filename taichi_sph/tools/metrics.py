@@ -6,10 +6,14 @@ import numpy as np
 def roundness(x, bins=24):
     """Min over max of the outline radius in `bins` angular sectors about the centroid.
 
-    1 for a disc of many particles; about 0.72 for the paper's 25 x 25 square."""
+    1 for a disc of many particles; about 0.72 for the paper's 25 x 25 square; 0 where a
+    sector holds no particle (a blob split in two, a ring with a gap)."""
     centre = x.mean(axis=0)
-    radius = np.hypot(*(x[outline(x, centre, bins)] - centre).T)
-    return float(radius.min() / radius.max()) if radius.max() > 0 else 1.0
+    edge = outline(x, centre, bins)
+    radius = np.hypot(*(x[edge] - centre).T)
+    if radius.max() <= 0:
+        return 1.0
+    return float(radius.min() / radius.max()) if len(edge) == bins else 0.0
 
 
 def outline(x, centre, bins, start=-np.pi, span=2.0 * np.pi):
