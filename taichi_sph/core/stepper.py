@@ -20,7 +20,11 @@ agree to a few ulps (tests/core/test_stepping.py). Serial batches run only on th
 runs a serialized loop in one thread, and Mesa's lavapipe lets one shader invocation run at
 most 65,535 loop iterations in all (LP_MAX_TGSI_LOOP_ITERATIONS), then silently leaves every
 loop: a serial batch's force pass stopped after particle 423 of 625 there. Newton's third law
-(each pair once, added to both) would halve the pair work of the serial batches: not done.
+(each pair once, added to both) was tried on the long-reach cohesions in the serial batch
+(stop 32: a half stencil of the grid's cells, the far particle's term a plain load and store):
+whole runs A/B, medians: Becker's bucket 0.98 times the time (0.96-1.03), Akinci's drop 0.91
+and bucket 0.92: the pair terms cost little next to the far particle's extra load and store,
+so it was left out.
 
 Choices that a run fixes (the active forces, gravity on or off, walls present) are
 compile-time switches, so what a run does not use is not compiled; values a user may change
