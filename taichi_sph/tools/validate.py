@@ -49,6 +49,12 @@ SESSILE_SECONDS, SESSILE_AVERAGE = 1.5, 0.5  # the angle averaged over the last 
 # (width, height) m of the start on the floor: the square drop, and a film of its area
 SESSILE_STARTS = {"square": (0.02, 0.02), "film": (0.04, 0.01)}
 CONTACT_ANGLE_TOLERANCE = 5.0  # degrees
+# A flat film (no gravity) across the drop scene's box: thick and long enough that its middle
+# stays flat while its ends draw back, and the strip across that middle where its pairs'
+# tension is summed (`SurfaceTension.film_tension`)
+FILM_SIZE = (0.06, 0.01)  # m
+FILM_STRIP = 0.02  # m
+FILM_SECONDS, FILM_AVERAGE = 0.1, 0.05  # the tension averaged over the last 0.05 s
 # Each check runs at these time_step_factors: its figure is the first's, its spread the two's
 TIME_STEP_FACTORS = (1.0, 0.9)
 ROUNDNESS_TOLERANCE = 0.01  # the spread of a roundness that still reads as a result
@@ -342,6 +348,38 @@ def contact_angle_check(model, resolution, angle, start, solver=None, arch=None,
     )  # fmt: skip
 
 
+def carries_film_tension(model):
+    """Whether the registered surface-tension `model` is a pairwise cohesion, whose pairs'
+    tension across a flat film the mechanical route can sum (`film_tension`)."""
+    method = registry.SURFACE_TENSION[model].method
+    return method is not None and method.pairwise
+
+
+def film_tension_check(model, resolution, solver=None, arch=None, step=1.0):
+    """A flat film at rest: the line tension its cohesion's pairs carry across its middle (the
+    Irving-Kirkwood stress, becker2007's `virial_tension`: no fit and no pressure field),
+    averaged over the last FILM_AVERAGE s, against sigma."""
+    (width, thickness), centre = FILM_SIZE, 0.05
+    film = {"min": [centre - width / 2, centre - thickness / 2],
+            "max": [centre + width / 2, centre + thickness / 2]}  # fmt: skip
+    particles = round(width * thickness / spacing(resolution) ** 2)
+    sim = simulation(
+        drop_scene([film], FILM_SECONDS), solver, arch,
+        particles=particles, surface_tension=model, time_step_factor=step,
+    )  # fmt: skip
+    cohesion, strip = (
+        sim.method("surface_tension"),
+        (centre - FILM_STRIP / 2, centre + FILM_STRIP / 2),
+    )
+    series, note = watch(sim, FILM_SECONDS, 10, lambda s: cohesion.film_tension(s["x"], strip))
+    late = [v for t, v in series if t >= FILM_SECONDS - FILM_AVERAGE - 1e-9]
+    measured = float(np.mean(late)) if note == "held" else float("nan")
+    return Check(
+        "film tension", model, sim.particle_count, resolution, 0.0, sim.params["sigma"],
+        measured, "N/m", note, series,
+    )  # fmt: skip
+
+
 def with_spread(first, others):
     """`first` with its spread over the same checks at the other steps, marked as noise in its
     note where the spread exceeds its tolerance."""
@@ -375,6 +413,9 @@ def checks(models, resolutions, solver=None, arch=None):
             yield _named(with_spread(slopes[0], slopes[1:]), name)
             rayleigh = [rayleigh_check(model, resolution, solver, arch, f) for f in steps]
             yield _named(with_spread(rayleigh[0], rayleigh[1:]), name)
+            if carries_film_tension(model):
+                films = [film_tension_check(model, resolution, solver, arch, f) for f in steps]
+                yield _named(with_spread(films[0], films[1:]), name)
             if wets_walls(model):
                 for angle in CONTACT_ANGLES:
                     for start in SESSILE_STARTS:
@@ -438,6 +479,7 @@ def line(check):
         "laplace slope": "sigma from the round drops' pressures (slope over 1/R)",
         "rayleigh": f"elliptic drop R = {1000 * check.radius:.1f} mm, mode-2 period vs Rayleigh",
         "contact angle": "sessile drop, contact angle vs the one asked",
+        "film tension": "flat film, its cohesion's tension (virial) vs sigma",
     }[check.test]
     error = "" if check.test == "roundness" else f" ({100 * check.error:+.1f} %)"
     if check.test == "contact angle":

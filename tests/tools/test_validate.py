@@ -185,3 +185,14 @@ def test_akinci_adhesion_draws_a_film_back_to_the_asked_right_angle(ti_cpu):
     check = validate.contact_angle_check("akinci", 625, 90.0, "film", solver="dfsph")
     assert check.note == "from the film (40 x 10 mm on the floor)"
     assert check.measured == pytest.approx(90.0, abs=validate.CONTACT_ANGLE_TOLERANCE)
+
+
+def test_the_film_tension_check_is_run_for_the_pairwise_cohesions_only():
+    """A CSF (Brackbill) has no pairs to sum, and no model has nothing to measure."""
+    assert validate.carries_film_tension("becker") and validate.carries_film_tension("akinci")
+    assert validate.carries_film_tension("becker_paper")
+    assert not validate.carries_film_tension("brackbill")
+    assert not validate.carries_film_tension("none")
+    check = validate.Check("film tension", "becker", 900, 625, 0.0, 0.0728, 0.0306, "N/m")
+    check.solver = "dfsph"
+    assert "flat film" in validate.line(check) and "(-58.0 %)" in validate.line(check)

@@ -115,7 +115,7 @@ class SurfaceTension_Akinci2013(SurfaceTension):
             tune=("plus", 15.0),
         ),
     }
-    particle_term = has_passes = wall_term = adhesion = True
+    particle_term = has_passes = wall_term = adhesion = pairwise = True
     # 1.5 times the base's: the 0.8 ms step (625 particles) every figure of this model was
     # measured at, when the viscous limit bound at 0.125 h^2 / nu. With that limit derived
     # (viscosity.py) the capillary one at 1 (1.06 ms) bound instead, and the mode-2 period

@@ -25,6 +25,7 @@ class SurfaceTension(Force):
     # viscous rate (a larger step damps more), past the 1.5 the issue allows.
     CAPILLARY = 0.5
     adhesion = False  # True: it wets the walls at its `contact_angle` (validate's sessile drop)
+    pairwise = False  # True: a pairwise cohesion, with a `film_tension` (validate's flat film)
 
     def __init__(self, context, *coefficients):
         super().__init__(context)

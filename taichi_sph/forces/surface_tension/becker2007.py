@@ -86,7 +86,7 @@ class SurfaceTension_Becker2007(SurfaceTension):
             layout=True,
         )
     }
-    particle_term = has_passes = True
+    particle_term = has_passes = pairwise = True
 
     def __init__(self, context, kernel="quartic"):
         super().__init__(context, "cohesion")
