@@ -367,10 +367,8 @@ def film_tension_check(model, resolution, solver=None, arch=None, step=1.0):
         drop_scene([film], FILM_SECONDS), solver, arch,
         particles=particles, surface_tension=model, time_step_factor=step,
     )  # fmt: skip
-    cohesion, strip = (
-        sim.method("surface_tension"),
-        (centre - FILM_STRIP / 2, centre + FILM_STRIP / 2),
-    )
+    cohesion = sim.method("surface_tension")
+    strip = (centre - FILM_STRIP / 2, centre + FILM_STRIP / 2)
     series, note = watch(sim, FILM_SECONDS, 10, lambda s: cohesion.film_tension(s["x"], strip))
     late = [v for t, v in series if t >= FILM_SECONDS - FILM_AVERAGE - 1e-9]
     measured = float(np.mean(late)) if note == "held" else float("nan")

@@ -171,22 +171,14 @@ def test_a_films_cohesion_carries_the_kirkwood_buff_tension_of_its_coefficient(t
     sum of the coefficient gives, n m k int r^4 W dr / (3 spacing^2) with the particles' own
     mass (measured: Becker +5 %, Akinci +0 to +2 %, both solvers, at two steps; with the spiky
     sums' lighter kernel mass the sum would read 27 % low)."""
-    from taichi_sph.config.scene import Scene
     from taichi_sph.forces.surface_tension.akinci2013 import akinci_pair_weight
     from taichi_sph.forces.surface_tension.becker2007 import (
         KERNELS,
         cohesion_line_tension_factor,
     )
+    from taichi_sph.tools.validate import drop_scene
 
-    drop = Scene.load("drop")
-    film = Scene.from_dict(
-        {
-            "name": "film",
-            "domain": {"size": [0.1, 0.1], "walls": False},
-            "fluid": [{"min": [0.01, 0.04], "max": [0.09, 0.056]}],
-            "params": {**drop.params, "duration": 1.0},
-        }
-    )
+    film = drop_scene([{"min": [0.01, 0.04], "max": [0.09, 0.056]}], 1.0)
     sim = Simulation(
         film.with_params(pressure_solver="wcsph", surface_tension=model, particles=1280),
         arch="cpu",
