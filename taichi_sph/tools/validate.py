@@ -51,7 +51,7 @@ SESSILE_STARTS = {"square": (0.02, 0.02), "film": (0.04, 0.01)}
 CONTACT_ANGLE_TOLERANCE = 5.0  # degrees
 # A flat film (no gravity) across the drop scene's box: thick and long enough that its middle
 # stays flat while its ends draw back, and the strip across that middle where its pairs'
-# tension is summed (`SurfaceTension.film_tension`)
+# tension is summed (becker2007.py: `PairwiseCohesion.film_tension`)
 FILM_SIZE = (0.06, 0.01)  # m
 FILM_STRIP = 0.02  # m
 FILM_SECONDS, FILM_AVERAGE = 0.1, 0.05  # the tension averaged over the last 0.05 s

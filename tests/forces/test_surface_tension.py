@@ -171,11 +171,7 @@ def test_a_films_cohesion_carries_the_kirkwood_buff_tension_of_its_coefficient(t
     sum of the coefficient gives, n m k int r^4 W dr / (3 spacing^2) with the particles' own
     mass (measured: Becker +5 %, Akinci +0 to +2 %, both solvers, at two steps; with the spiky
     sums' lighter kernel mass the sum would read 27 % low)."""
-    from taichi_sph.forces.surface_tension.akinci2013 import akinci_pair_weight
-    from taichi_sph.forces.surface_tension.becker2007 import (
-        KERNELS,
-        cohesion_line_tension_factor,
-    )
+    from taichi_sph.forces.surface_tension.becker2007 import cohesion_line_tension_factor
     from taichi_sph.tools.validate import drop_scene
 
     film = drop_scene([{"min": [0.01, 0.04], "max": [0.09, 0.056]}], 1.0)
@@ -184,8 +180,9 @@ def test_a_films_cohesion_carries_the_kirkwood_buff_tension_of_its_coefficient(t
         arch="cpu",
     )
     cohesion = sim.method("surface_tension")
-    weight = akinci_pair_weight if model == "akinci" else KERNELS["quartic"]
-    factor = cohesion_line_tension_factor(weight, sim.spacing, cohesion.kernels.support)
+    factor = cohesion_line_tension_factor(
+        cohesion.pair_weight, sim.spacing, cohesion.kernels.support
+    )
     kirkwood_buff = sim.mass / sim.spacing**2 * float(cohesion.c.cohesion[None]) * factor
     sim.advance(0.05)
     measured = []

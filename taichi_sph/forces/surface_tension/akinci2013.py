@@ -64,7 +64,7 @@ from ...core.fields import Fields
 from ...core.kernels import SmoothingKernels
 from .balance import NetForceAndTorque
 from .base import SurfaceTension
-from .becker2007 import cohesion_line_tension_factor, virial_pressure, virial_tension
+from .becker2007 import PairwiseCohesion, cohesion_line_tension_factor
 from .colour_field import ColourField
 
 # What the cohesion delivers per sigma of its Kirkwood-Buff calibration, measured by the mode-2
@@ -92,7 +92,7 @@ def akinci_pair_weight(r, h):
 
 
 @ti.data_oriented
-class SurfaceTension_Akinci2013(SurfaceTension):
+class SurfaceTension_Akinci2013(PairwiseCohesion, SurfaceTension):
     PARAMS = {
         "akinci_range": Param(
             float,
@@ -115,7 +115,7 @@ class SurfaceTension_Akinci2013(SurfaceTension):
             tune=("plus", 15.0),
         ),
     }
-    particle_term = has_passes = wall_term = adhesion = pairwise = True
+    particle_term = has_passes = wall_term = adhesion = True
     # 1.5 times the base's: the 0.8 ms step (625 particles) every figure of this model was
     # measured at, when the viscous limit bound at 0.125 h^2 / nu. With that limit derived
     # (viscosity.py) the capillary one at 1 (1.06 ms) bound instead, and the mode-2 period
@@ -128,6 +128,10 @@ class SurfaceTension_Akinci2013(SurfaceTension):
     def __init__(self, context):
         super().__init__(context, "gamma", "cohesion", "adhesion")
         self.kernels = SmoothingKernels(context.layout["akinci_range"] * context.spacing)
+        # the cohesion's weight of x_ij, for its calibration and validate's virial figures (at
+        # rest K_ij is about 1 and, in the bulk and along a flat film, the curvature term
+        # about 0; that term is not central, so no pair virial holds it)
+        self.pair_weight = akinci_pair_weight
         # the grid's cells around a particle that hold every neighbour within the reach (the
         # grid is rebinned every step under DFSPH, and its cells hold a skin under WCSPH)
         reach = self.kernels.support + context.neighbours.skin
@@ -140,7 +144,7 @@ class SurfaceTension_Akinci2013(SurfaceTension):
     def calibrate(self, params):
         super().calibrate(params)
         ctx = self.context
-        factor = cohesion_line_tension_factor(akinci_pair_weight, ctx.spacing, self.kernels.support)
+        factor = cohesion_line_tension_factor(self.pair_weight, ctx.spacing, self.kernels.support)
         # a_i = -k sum_j (C / r) x_ij with k = gamma m (n m = m / dx^2, the sums' kernel mass)
         k = params["sigma"] / (ctx.kernel_mass / ctx.spacing**2 * factor)
         self.c.cohesion[None] = k / DELIVERED_PER_SIGMA
@@ -193,18 +197,3 @@ class SurfaceTension_Akinci2013(SurfaceTension):
             psi = self.context.boundary.mass[b]
             a = -beta * psi * self.context.kernels.akinci_adhesion(r) / ti.max(r, 1e-12) * x_ib
         return a
-
-    def bulk_pressure(self, x, inner):
-        """The cohesion's mean virial pressure at the particles `inner` (becker2007's
-        `virial_pressure` with the pair weight C(r) / r; in the bulk K_ij is about 1 and the
-        normals, so the curvature term, about 0)."""
-        k = float(self.c.cohesion[None])
-        support = self.kernels.support
-        return virial_pressure(x, inner, k, akinci_pair_weight, support, self.context.rest_density)
-
-    def film_tension(self, x, window):
-        """The cohesion's share of a flat film's line tension (becker2007's `virial_tension`
-        with the pair weight C(r) / r; K_ij about 1 in a film at rest); the curvature term, not
-        central, is left out."""
-        k, support = float(self.c.cohesion[None]), self.kernels.support
-        return virial_tension(x, window, k, akinci_pair_weight, support, self.context.mass)

@@ -73,8 +73,27 @@ def cohesion_line_tension_factor(kernel, spacing, h):
     return reference.radial_moment(kernel, h, 4) / (3.0 * spacing * spacing)
 
 
+class PairwiseCohesion:
+    """What a pairwise cohesion a_i = -k sum_j w(r_ij) x_ij holds in the bulk and carries
+    across a flat film, for validate: from its NumPy pair weight `pair_weight(r, support)`, its
+    coefficient k (`c.cohesion`) and its reach (`kernels.support`)."""
+
+    pairwise = True
+
+    def bulk_pressure(self, x, inner):
+        """The cohesion's mean virial pressure at the particles `inner` (`virial_pressure`)."""
+        k, support = float(self.c.cohesion[None]), self.kernels.support
+        return virial_pressure(x, inner, k, self.pair_weight, support, self.context.rest_density)
+
+    def film_tension(self, x, window):
+        """The cohesion's share of the line tension of a flat horizontal film (`virial_tension`),
+        N/m per interface."""
+        k, support = float(self.c.cohesion[None]), self.kernels.support
+        return virial_tension(x, window, k, self.pair_weight, support, self.context.mass)
+
+
 @ti.data_oriented
-class SurfaceTension_Becker2007(SurfaceTension):
+class SurfaceTension_Becker2007(PairwiseCohesion, SurfaceTension):
     PARAMS = {
         "cohesion_range": Param(
             float,
@@ -86,11 +105,12 @@ class SurfaceTension_Becker2007(SurfaceTension):
             layout=True,
         )
     }
-    particle_term = has_passes = pairwise = True
+    particle_term = has_passes = True
 
     def __init__(self, context, kernel="quartic"):
         super().__init__(context, "cohesion")
         self.kernel = kernel
+        self.pair_weight = KERNELS[kernel]
         spacing = context.spacing
         if kernel == "quartic":
             support = context.layout["cohesion_range"] * spacing
@@ -116,9 +136,7 @@ class SurfaceTension_Becker2007(SurfaceTension):
     def calibrate(self, params):
         super().calibrate(params)
         ctx = self.context
-        factor = cohesion_line_tension_factor(
-            KERNELS[self.kernel], ctx.spacing, self.kernels.support
-        )
+        factor = cohesion_line_tension_factor(self.pair_weight, ctx.spacing, self.kernels.support)
         # n m = m / dx^2, with the kernel mass of the sums
         kirkwood_buff = params["sigma"] / (ctx.kernel_mass / ctx.spacing**2 * factor)
         self.c.cohesion[None] = kirkwood_buff / DELIVERED_PER_SIGMA[self.kernel]
@@ -157,18 +175,6 @@ class SurfaceTension_Becker2007(SurfaceTension):
     @ti.func
     def particle(self, i):
         return self.accel[i]
-
-    def bulk_pressure(self, x, inner):
-        """The cohesion's mean virial pressure at the particles `inner` (`virial_pressure`)."""
-        k, support = float(self.c.cohesion[None]), self.kernels.support
-        kernel = KERNELS[self.kernel]
-        return virial_pressure(x, inner, k, kernel, support, self.context.rest_density)
-
-    def film_tension(self, x, window):
-        """The cohesion's share of the line tension of a flat horizontal film (`virial_tension`),
-        N/m per interface."""
-        k, support = float(self.c.cohesion[None]), self.kernels.support
-        return virial_tension(x, window, k, KERNELS[self.kernel], support, self.context.mass)
 
 
 def virial_pressure(x, inner, k, kernel, support, rest_density):
