@@ -29,11 +29,19 @@ _state = {"requested": None}
 # (measured: the drop's window took 27-30 s to its first steps on each of two starts with a
 # 141 MB cache, 3.4 s once under the cap). The project's variants fit well inside 1 GiB.
 KERNEL_CACHE_BYTES = 1 << 30
+# Taichi's control-flow-graph passes (store-to-load forwarding and dead-store elimination on its
+# own IR, `cfg_optimization`) took 6.8 s of a 13 s cold compile of the headless bucket, 5.5 s
+# of them on the serial batch kernel alone (its reaching-definition analysis is superlinear in
+# a kernel's size); LLVM's own passes do that work afterwards: off, the cold start of `python
+# main.py --headless --duration 0.034 --out f.png` fell from 16.9 to 10.0 s and a step costs
+# the same (bucket 1.66-1.70 ms, with Becker 2.15, WCSPH 0.45-0.47, dam break at 22,000
+# 12.7-14.2 ms, each within the spread of the other; docs/performance.md#start-up).
 # Tried for a faster first compile, not used (Taichi 1.7.4, the CPU): opt_level 0 halves a
 # cold compile (headless bucket 19.4 -> 10.3 s) but, with the advanced optimisations on, the
 # density solve's convergence measure reads 0 and every step stops after 2 iterations
 # (tests/pressure/test_dfsph.py catches it); advanced_optimization off (what the tests compile
 # with) halves it too but the steps run 10-20 % slower at 1,500 and 22,000 particles.
+COMPILE_OPTIONS = {"cfg_optimization": False}
 
 
 def hardware_vulkan_drivers():
@@ -84,7 +92,7 @@ def init(arch=None):
         if name not in CHOICES:
             raise ConfigError(f"unknown arch '{name}': choose one of {', '.join(CHOICES)}")
         chosen = ARCHES[automatic_arch() if name == "auto" else name]
-        ti.init(arch=chosen, default_fp=ti.f32, log_level=ti.WARN, **_cache_options())
+        ti.init(arch=chosen, default_fp=ti.f32, log_level=ti.WARN, **_init_options())
         _state["requested"] = name
         _one_line_source_positions()
     elif arch is not None and arch != _state["requested"]:
@@ -118,12 +126,11 @@ def _one_line_source_positions():
     context.get_pos_info = get_pos_info
 
 
-def _cache_options():
-    """ti.init's kernel-cache cap (above), left to Taichi where the user has set its TI_
-    variable (a ti.init argument would override it)."""
-    if "TI_OFFLINE_CACHE_MAX_SIZE_OF_FILES" in os.environ:
-        return {}
-    return {"offline_cache_max_size_of_files": KERNEL_CACHE_BYTES}
+def _init_options():
+    """ti.init's kernel-cache cap and compile options (above), each left to Taichi where the
+    user has set its TI_ variable (a ti.init argument would override it)."""
+    chosen = {"offline_cache_max_size_of_files": KERNEL_CACHE_BYTES, **COMPILE_OPTIONS}
+    return {k: v for k, v in chosen.items() if "TI_" + k.upper() not in os.environ}
 
 
 def running_arch():
