@@ -83,7 +83,9 @@ FACTOR_EPSILON = (
 # iterations, 0.9 diverges). A wider support has more neighbours and a weaker diagonal: it scales
 # with (2 spacings / h)^2 (measured at 3 spacings: 0.5 diverged, 0.3 held).
 RELAXATION = 0.7
-WARM_START = 0.5  # of the last step's solution (a full one rings: measured above about 0.75)
+# Of the last step's solution, both solves (a full one rings: measured above about 0.75 with
+# the whole wall mirror in the solve; with `wall_pressure_lag` 0.85 holds, docs/dfsph.md)
+WARM_START = 0.5
 # The spectral radius the Chebyshev acceleration of the density solve assumes (Golub & Varga
 # 1961; Wang 2015 for projective dynamics). Measured at rest: 0.8 takes 35-40 % fewer
 # iterations with the tanks as still; 0.9 halves them but the 6.3 mm tank moved at 0.048 m/s
@@ -199,6 +201,15 @@ class TimeStepDFSPH(PressureSolver):
             "factor 1 follows each particle's p~ smoothed over this time (deep water at rest; "
             "docs/walls.md)",
         ),
+        "warm_start": Param(
+            float,
+            WARM_START,
+            0.0,
+            1.0,
+            "",
+            "DFSPH: each solve starts from this share of the last step's solution (above 0.75 "
+            "the walls ring unless wall_pressure_lag > 0; docs/dfsph.md)",
+        ),
         "target_iterations": Param(
             float,
             TARGET_ITERATIONS,
@@ -220,7 +231,8 @@ class TimeStepDFSPH(PressureSolver):
         },  # 0.01 %, up to 1,000 iterations
     }
     BENCH_SETTINGS = ({"density_tolerance": 0.1, "max_iterations": 10.0},)
-    REST_OPTIONS = ({"wall_pressure_lag": 0.2},)  # deep water at rest (docs/dfsph.md)
+    # deep water at rest, then with the stronger warm start the lag lets it hold (docs/dfsph.md)
+    REST_OPTIONS = ({"wall_pressure_lag": 0.2}, {"wall_pressure_lag": 0.2, "warm_start": 0.85})
     limit_name = "CFL"
     # None: at the CFL step the fastest particle moves 0.4 spacing, more than half any useful skin,
     # so the lists are rebuilt every step anyway; without a skin they hold only the pairs
@@ -258,7 +270,9 @@ class TimeStepDFSPH(PressureSolver):
         self.walls = BoundaryModel_Akinci2012(context)
         self.warm, self.warm_next = context.fluid.carry()  # the last step's p~
         self.warm_v, self.warm_v_next = context.fluid.carry()  # the last step's p~v dt
-        self.c = Coefficients("density_tolerance", "divergence_tolerance", "cfl_number")
+        self.c = Coefficients(
+            "density_tolerance", "divergence_tolerance", "cfl_number", "warm_start"
+        )
         self.iteration_limit = IterationLimit()
         self.more_limits = (self.iteration_limit,)
         self.peak = Coefficients(
@@ -291,6 +305,7 @@ class TimeStepDFSPH(PressureSolver):
         self.c.density_tolerance[None] = params["density_tolerance"]
         self.c.divergence_tolerance[None] = params["divergence_tolerance"]
         self.c.cfl_number[None] = params["cfl_number"]
+        self.c.warm_start[None] = params["warm_start"]
         self.density.limit[None] = params["max_iterations"]
         divergence_on = params["divergence_tolerance"] > 0
         self.divergence.limit[None] = params["max_iterations"] if divergence_on else 0
@@ -401,7 +416,7 @@ class TimeStepDFSPH(PressureSolver):
         self.source[i] = d
         compressing = d > 0.0 and self.neighbour_count[i] >= NEIGHBOUR_MINIMUM
         self.p_rho2[i] = ti.select(
-            compressing, WARM_START * ti.min(self.warm_v[i], WARM_CLAMP_V) / dt, 0.0
+            compressing, self.c.warm_start[None] * ti.min(self.warm_v[i], WARM_CLAMP_V) / dt, 0.0
         )
 
     def _predict(self, forces):
@@ -432,7 +447,7 @@ class TimeStepDFSPH(PressureSolver):
                 # compressed, or at rest to within the tolerance: a lattice at rest density has
                 # rho* = 1 to rounding, and half of it would lose its hydrostatic pressure
                 at_rest = rho_star > 1.0 - 0.01 * self.c.density_tolerance[None]
-                self.p_rho2[i] = ti.select(at_rest, WARM_START * self.warm[i], 0.0)
+                self.p_rho2[i] = ti.select(at_rest, self.c.warm_start[None] * self.warm[i], 0.0)
                 self.p_previous[i] = self.p_rho2[i]  # Chebyshev's x^(k-1) of the first iteration
             self.chebyshev[None] = 1.0
 

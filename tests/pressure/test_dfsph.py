@@ -98,6 +98,24 @@ def test_deep_water_comes_to_rest_with_the_lagged_wall_push(ti_cpu):
     assert fastest < 0.1 and sim.guard_hits == 0
 
 
+def test_the_lagged_wall_push_lets_a_stronger_warm_start_hold_at_rest(ti_cpu):
+    """With the lag, the 20-spacing tank at rest takes about half the iterations a step from
+    0.85 of the last step's p~ as from 0.5 (measured 11.3-11.5 against 27.5) and still sits
+    still (0.019-0.042 m/s; from 0.85 without the lag it rings: docs/dfsph.md)."""
+    counts = {}
+    for warm in (0.5, 0.85):
+        sim = Simulation(Scene.from_dict(TANK).with_params(wall_pressure_lag=0.2, warm_start=warm))
+        sim.advance(1.0)
+        steps, total = sim.steps, sim.status()["mean_iterations"] * sim.steps
+        fastest = 0.0
+        for _ in range(10):
+            sim.advance(0.05)
+            fastest = max(fastest, float(np.abs(sim.state()["v"]).max()))
+        counts[warm] = (sim.status()["mean_iterations"] * sim.steps - total) / (sim.steps - steps)
+        assert fastest < 0.06 and sim.guard_hits == 0
+    assert counts[0.85] < 0.6 * counts[0.5]
+
+
 def test_brackbill_square_drop_ends_round(ti_cpu):
     sim = Simulation.from_scene(
         "drop", surface_tension="brackbill", pressure_solver="dfsph", duration=0.6

@@ -62,7 +62,8 @@ def test_every_solver_gets_its_rows_and_settings(rows):
     rests = [
         r["setting"] for r in result if r["solver"] == "dfsph" and r["case"] == "at rest 20 deep"
     ]
-    assert rests == ["", "wall_pressure_lag=0.2"]  # as written, then its REST_OPTIONS
+    # as written, then its REST_OPTIONS
+    assert rests == ["", "wall_pressure_lag=0.2", "wall_pressure_lag=0.2, warm_start=0.85"]
 
 
 def test_a_setting_scales_the_value_in_force(ti_cpu):
