@@ -39,6 +39,13 @@ from ..core import reference
 from ..core.coefficients import Coefficients
 from ..core.fields import Fields
 
+# The lagged p~ stays within this many spacings of hydrostatic head above the particle's own:
+# a fall that large is the water leaving, not noise (at rest a tank's p~ strays by about a
+# spacing's head). Measured (docs/dfsph.md): the dam break's front 2.9 % ahead of WCSPH's at
+# 0.05 s without it, 1.3 % with 20; a cap at the particle's own p~ (0) or 3 spacings put the
+# front within 1.6 % but rang a 40-spacing tank at 0.16-0.31 m/s; at 20 it sat still.
+LAG_SLACK = 20.0
+
 
 @ti.data_oriented
 class BoundaryModel_Akinci2012:
@@ -55,6 +62,7 @@ class BoundaryModel_Akinci2012:
         )
         size = max(1, context.fluid.capacity)
         self.moving = context.has_moving
+        self.slack = LAG_SLACK * spacing  # m of water
         with Fields() as fields:
             self.gradient = fields.vector(2, ti.f32, size)
             # the mirror's terms fixed for the step (`pressure_acceleration`), summed once a step
@@ -124,9 +132,12 @@ class BoundaryModel_Akinci2012:
 
     @ti.func
     def follow(self, i, p_i, dt):
-        """The smoothed p~ after a step of dt that ended at p_i."""
+        """The smoothed p~ after a step of dt that ended at p_i: its exponential average over
+        the lag, but never above p_i by more than the hydrostatic head of LAG_SLACK spacings."""
         w = ti.min(1.0, dt / ti.max(self.c.lag[None], 1e-9))
-        self.lagged_next[i] = self.lagged[i] + w * (p_i - self.lagged[i])
+        smoothed = self.lagged[i] + w * (p_i - self.lagged[i])
+        head = ti.abs(self.context.gravity[None]) * self.slack
+        self.lagged_next[i] = ti.min(smoothed, p_i + head)
 
     @ti.func
     def pair_pressure_acceleration(self, i, b, p_i, head: ti.template()):

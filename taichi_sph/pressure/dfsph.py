@@ -83,9 +83,11 @@ FACTOR_EPSILON = (
 # iterations, 0.9 diverges). A wider support has more neighbours and a weaker diagonal: it scales
 # with (2 spacings / h)^2 (measured at 3 spacings: 0.5 diverged, 0.3 held).
 RELAXATION = 0.7
-# Of the last step's solution, both solves (a full one rings: measured above about 0.75 with
-# the whole wall mirror in the solve; with `wall_pressure_lag` 0.85 holds, docs/dfsph.md)
-WARM_START = 0.5
+# Of the last step's solution, both solves (docs/dfsph.md): with the lagged wall push 0.75 holds
+# the tanks still at 1 cm and 6.3 mm (0.02 m/s) in 40 % fewer iterations than 0.5; 0.85 halves
+# them at 1 cm but jitters at 6.3 mm (0.09-0.11 m/s); with the whole mirror in the solve 0.75
+# already rang (1.6 m/s, 40 deep)
+WARM_START = 0.75
 # The spectral radius the Chebyshev acceleration of the density solve assumes (Golub & Varga
 # 1961; Wang 2015 for projective dynamics). Measured at rest: 0.8 takes 35-40 % fewer
 # iterations with the tanks as still; 0.9 halves them but the 6.3 mm tank moved at 0.048 m/s
@@ -102,8 +104,10 @@ TARGET_ITERATIONS = 0.0  # off by default: measured, docs/dfsph.md
 # SPlisHSPlasH's 1 puts the floor rows' pressure 21 % high
 WALL_PRESSURE_FACTOR = 2.0
 # 0: the whole mirrored wall pressure in the solve; > 0: its part beyond the variational one
-# follows each particle's p~ smoothed over this many seconds (boundary/akinci2012.py)
-WALL_PRESSURE_LAG = 0.0
+# follows each particle's p~ smoothed over this many seconds (boundary/akinci2012.py). 0.2
+# since stop 33: with the whole mirror in the solve a tank 32 or 40 spacings deep never came to
+# rest (0.75 and 1.5-2.3 m/s); with the lag it sits still and takes a stronger warm start.
+WALL_PRESSURE_LAG = 0.2
 
 
 @ti.data_oriented
@@ -208,7 +212,7 @@ class TimeStepDFSPH(PressureSolver):
             1.0,
             "",
             "DFSPH: each solve starts from this share of the last step's solution (above 0.75 "
-            "the walls ring unless wall_pressure_lag > 0; docs/dfsph.md)",
+            "the walls jitter; with wall_pressure_lag 0, above 0.5; docs/dfsph.md)",
         ),
         "target_iterations": Param(
             float,
@@ -231,8 +235,8 @@ class TimeStepDFSPH(PressureSolver):
         },  # 0.01 %, up to 1,000 iterations
     }
     BENCH_SETTINGS = ({"density_tolerance": 0.1, "max_iterations": 10.0},)
-    # deep water at rest, then with the stronger warm start the lag lets it hold (docs/dfsph.md)
-    REST_OPTIONS = ({"wall_pressure_lag": 0.2}, {"wall_pressure_lag": 0.2, "warm_start": 0.85})
+    # before stop 33 (the whole wall mirror in the solve), then a stronger warm start
+    REST_OPTIONS = ({"wall_pressure_lag": 0.0, "warm_start": 0.5}, {"warm_start": 0.85})
     limit_name = "CFL"
     # None: at the CFL step the fastest particle moves 0.4 spacing, more than half any useful skin,
     # so the lists are rebuilt every step anyway; without a skin they hold only the pairs
