@@ -24,9 +24,15 @@ def tank(solver, **params):
 # (solver, parameters, the most RMS of the time-averaged pressure error and of the
 # instantaneous, the most |mean error| of the floor rows), each with its measured figures
 CASES = {
-    "dfsph": ("dfsph", {}, 0.04, 0.045, 0.03),  # 2.7-2.8 %, 2.8 %, -0.5 to -0.8 %
-    # SPlisHSPlasH's wall term: 15 %, 15 %, +21 % (docs/walls.md), so no pressure limits
-    "dfsph, factor-1 walls": ("dfsph", {"wall_pressure_factor": 1.0}, None, None, None),
+    # 4.5 %, 4.5 %, +0.9 % (the lagged wall push, stop 33; with the whole mirror in the solve
+    # 2.8 % with Taichi's advanced optimisations off, as here, but 14 % with them on, as users
+    # run it, the tank then never at rest: docs/walls.md)
+    "dfsph": ("dfsph", {}, 0.05, 0.05, 0.03),
+    # SPlisHSPlasH's wall term: 15 %, 15 %, +21 % (docs/walls.md), so no pressure limits; from
+    # the half warm start, as SPlisHSPlasH (its floor bore +4.4 % from 0.75: not at rest)
+    "dfsph, factor-1 walls": (
+        "dfsph", {"wall_pressure_factor": 1.0, "warm_start": 0.5}, None, None, None
+    ),
     "wcsph": ("wcsph", {}, 0.04, 0.15, 0.03),  # 2.5 %, 12.3 %, +0.2 %
 }
 

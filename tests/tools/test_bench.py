@@ -24,7 +24,9 @@ def small_matrix(quick, peers=None):
             bench.tank_row(solver, s, particles=300, seconds=0.1) for s in bench.settings(solver)
         )
         yield bench.drop_row("brackbill", solver, seconds=0.05)
-    yield from bench.dam_break_rows(400, seconds=0.05, samples=2)
+    # 800 particles: at 400 the front's first 0.05 s is noise (5 % from DFSPH before stop 33's
+    # lagged wall push, 13 % after; at 800 8 % and 6 %)
+    yield from bench.dam_break_rows(800, seconds=0.05, samples=2)
 
 
 @pytest.fixture(scope="module")
