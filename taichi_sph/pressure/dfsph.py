@@ -84,10 +84,10 @@ FACTOR_EPSILON = (
 # with (2 spacings / h)^2 (measured at 3 spacings: 0.5 diverged, 0.3 held).
 RELAXATION = 0.7
 # Of the last step's solution, both solves (docs/dfsph.md): with the lagged wall push 0.75 holds
-# the tanks still at 1 cm and 6.3 mm (0.02 m/s) in 40 % fewer iterations than 0.5; 0.85 halves
-# them at 1 cm but jitters at 6.3 mm (0.09-0.11 m/s); with the whole mirror in the solve 0.75
-# already rang (1.6 m/s, 40 deep)
-WARM_START = 0.75
+# the tanks still at 1 cm and 6.3 mm (0.02 m/s) in 40 % fewer iterations than 0.5, but the free
+# drops' validate figures moved 2-20 % with the step against 0-5 %; 0.85 halves them at 1 cm
+# but jitters at 6.3 mm (0.09-0.11 m/s); with the whole mirror in the solve 0.75 rang (1.6 m/s)
+WARM_START = 0.5
 # The spectral radius the Chebyshev acceleration of the density solve assumes (Golub & Varga
 # 1961; Wang 2015 for projective dynamics). Measured at rest: 0.8 takes 35-40 % fewer
 # iterations with the tanks as still; 0.9 halves them but the 6.3 mm tank moved at 0.048 m/s
@@ -211,8 +211,8 @@ class TimeStepDFSPH(PressureSolver):
             0.0,
             1.0,
             "",
-            "DFSPH: each solve starts from this share of the last step's solution (above 0.75 "
-            "the walls jitter; with wall_pressure_lag 0, above 0.5; docs/dfsph.md)",
+            "DFSPH: each solve starts from this share of the last step's solution (0.75: 40 % "
+            "fewer iterations at rest, noisier drops; above 0.75 the walls jitter; docs/dfsph.md)",
         ),
         "target_iterations": Param(
             float,
@@ -235,8 +235,8 @@ class TimeStepDFSPH(PressureSolver):
         },  # 0.01 %, up to 1,000 iterations
     }
     BENCH_SETTINGS = ({"density_tolerance": 0.1, "max_iterations": 10.0},)
-    # before stop 33 (the whole wall mirror in the solve), then a stronger warm start
-    REST_OPTIONS = ({"wall_pressure_lag": 0.0, "warm_start": 0.5}, {"warm_start": 0.85})
+    # as before stop 33 (the whole wall mirror in the solve), then a stronger warm start
+    REST_OPTIONS = ({"wall_pressure_lag": 0.0}, {"warm_start": 0.75})
     limit_name = "CFL"
     # None: at the CFL step the fastest particle moves 0.4 spacing, more than half any useful skin,
     # so the lists are rebuilt every step anyway; without a skin they hold only the pairs

@@ -51,9 +51,9 @@ def test_tank_at_rest_is_hydrostatic_and_incompressible(ti_cpu):
     )
     # measured: 0.032 (the start lattice's rows slide unseen by the density constraint: README)
     assert hydrostatic_error(x, np.mean(pressures, axis=0), 1000.0, 9.81, 0.2, margin) < 0.05
-    # the 0.1 % tolerance (of the mean compression): the mean |error| measured 0.112 % (0.103 %
-    # from the half warm start before stop 33)
-    assert np.abs(s["rho"][inner] / 1000.0 - 1.0).mean() <= 0.00125
+    # the 0.1 % tolerance (of the mean compression): the mean |error| measured 0.111 % (0.103 %
+    # with the whole wall mirror in the solve, before stop 33)
+    assert np.abs(s["rho"][inner] / 1000.0 - 1.0).mean() <= 0.00115
     assert max(speeds) < 0.05 and sim.guard_hits == 0
     assert (
         sim.binding_limit in ("CFL", "body force") and sim.dt > 2e-3
