@@ -41,9 +41,10 @@ from ..core.fields import Fields
 
 # The lagged p~ stays within this many spacings of hydrostatic head above the particle's own:
 # a fall that large is the water leaving, not noise (at rest a tank's p~ strays by about a
-# spacing's head). Measured (docs/dfsph.md): the dam break's front 2.9 % ahead of WCSPH's at
-# 0.05 s without it, 1.3 % with 20; a cap at the particle's own p~ (0) or 3 spacings put the
-# front within 1.6 % but rang a 40-spacing tank at 0.16-0.31 m/s; at 20 it sat still.
+# spacing's head). Measured (docs/dfsph.md, 3,000 particles): the dam break's front 2.3 % ahead
+# of WCSPH's at 0.05 s without it, 0.9-1.1 % with 20 (the whole mirror in the solve: 0.9-1.1 %);
+# from warm_start 0.85, a cap at the particle's own p~ or 3 spacings above it put the front
+# within 1.6 % but rang a 40-spacing tank at 0.16-0.31 m/s; at 20 it sat still.
 LAG_SLACK = 20.0
 
 

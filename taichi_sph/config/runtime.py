@@ -35,7 +35,7 @@ KERNEL_CACHE_BYTES = 1 << 30
 # a kernel's size); LLVM's own passes do that work afterwards: off, the cold start of `python
 # main.py --headless --duration 0.034 --out f.png` fell from 16.9 to 10.0 s and a step costs
 # the same (bucket 1.66-1.70 ms, with Becker 2.15, WCSPH 0.45-0.47, dam break at 22,000
-# 12.7-14.2 ms, each within the spread of the other; docs/performance.md#start-up).
+# 12.7-14.2 ms, each within the spread of the other; docs/limits.md, Cold start).
 # Tried for a faster first compile, not used (Taichi 1.7.4, the CPU): opt_level 0 halves a
 # cold compile (headless bucket 19.4 -> 10.3 s) but, with the advanced optimisations on, the
 # density solve's convergence measure reads 0 and every step stops after 2 iterations
