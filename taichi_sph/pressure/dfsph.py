@@ -104,10 +104,13 @@ TARGET_ITERATIONS = 0.0  # off by default: measured, docs/dfsph.md
 # SPlisHSPlasH's 1 puts the floor rows' pressure 21 % high
 WALL_PRESSURE_FACTOR = 2.0
 # 0: the whole mirrored wall pressure in the solve; > 0: its part beyond the variational one
-# follows each particle's p~ smoothed over this many seconds (boundary/akinci2012.py). 0.2
-# since stop 33: with the whole mirror in the solve a tank 32 or 40 spacings deep never came to
-# rest (0.75 and 1.5-2.3 m/s); with the lag it sits still and takes a stronger warm start.
-WALL_PRESSURE_LAG = 0.2
+# follows each particle's p~ smoothed over this many seconds (boundary/akinci2012.py). With the
+# whole mirror in the solve a tank 32 or 40 spacings deep never comes to rest (0.5-0.75 and
+# 1.5-2.3 m/s) and 0.2 holds it still, but as the default (stop 33, measured) it let a particle
+# reach a wall in a 400-particle dam break (tests/test_drain.py) and moved Akinci's film from
+# its calibrated 90 degrees to 83 (tests/tools/test_validate.py): the push beyond the
+# variational share lags the pressure's rise at an impact. Opt-in (docs/dfsph.md#known-limit).
+WALL_PRESSURE_LAG = 0.0
 
 
 @ti.data_oriented
@@ -211,8 +214,8 @@ class TimeStepDFSPH(PressureSolver):
             0.0,
             1.0,
             "",
-            "DFSPH: each solve starts from this share of the last step's solution (0.75: 40 % "
-            "fewer iterations at rest, noisier drops; above 0.75 the walls jitter; docs/dfsph.md)",
+            "DFSPH: each solve starts from this share of the last step's solution (0.75 with "
+            "wall_pressure_lag 0.2: 40 % fewer iterations at rest, noisier drops; docs/dfsph.md)",
         ),
         "target_iterations": Param(
             float,
@@ -235,8 +238,8 @@ class TimeStepDFSPH(PressureSolver):
         },  # 0.01 %, up to 1,000 iterations
     }
     BENCH_SETTINGS = ({"density_tolerance": 0.1, "max_iterations": 10.0},)
-    # as before stop 33 (the whole wall mirror in the solve), then a stronger warm start
-    REST_OPTIONS = ({"wall_pressure_lag": 0.0}, {"warm_start": 0.75})
+    # deep water at rest, then with the stronger warm start the lag lets it hold (docs/dfsph.md)
+    REST_OPTIONS = ({"wall_pressure_lag": 0.2}, {"wall_pressure_lag": 0.2, "warm_start": 0.75})
     limit_name = "CFL"
     # None: at the CFL step the fastest particle moves 0.4 spacing, more than half any useful skin,
     # so the lists are rebuilt every step anyway; without a skin they hold only the pairs

@@ -24,10 +24,9 @@ def tank(solver, **params):
 # (solver, parameters, the most RMS of the time-averaged pressure error and of the
 # instantaneous, the most |mean error| of the floor rows), each with its measured figures
 CASES = {
-    # 5.4 %, 5.4 %, +0.4 % (the lagged wall push, the default since stop 33; with the whole
-    # mirror in the solve 2.7-2.8 % here, but the same tank advanced in frames of 0.02 s boiled
-    # at 0.5-0.75 m/s with Taichi's advanced optimisations on, as users compile it: docs/walls.md)
-    "dfsph": ("dfsph", {}, 0.06, 0.06, 0.03),
+    # 2.7-2.8 %, 2.8 %, -0.5 to -0.8 % (with Taichi's advanced optimisations off, as here; the
+    # same tank advanced in frames of 0.02 s with them on boiled at 0.5-0.75 m/s: docs/walls.md)
+    "dfsph": ("dfsph", {}, 0.04, 0.045, 0.03),
     # SPlisHSPlasH's wall term: 15 %, 15 %, +21 % (docs/walls.md), so no pressure limits
     "dfsph, factor-1 walls": ("dfsph", {"wall_pressure_factor": 1.0}, None, None, None),
     "wcsph": ("wcsph", {}, 0.04, 0.15, 0.03),  # 2.5 %, 12.3 %, +0.2 %

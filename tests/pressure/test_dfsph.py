@@ -51,9 +51,9 @@ def test_tank_at_rest_is_hydrostatic_and_incompressible(ti_cpu):
     )
     # measured: 0.032 (the start lattice's rows slide unseen by the density constraint: README)
     assert hydrostatic_error(x, np.mean(pressures, axis=0), 1000.0, 9.81, 0.2, margin) < 0.05
-    # the 0.1 % tolerance (of the mean compression): the mean |error| measured 0.111 % (0.103 %
-    # with the whole wall mirror in the solve, before stop 33)
-    assert np.abs(s["rho"][inner] / 1000.0 - 1.0).mean() <= 0.00115
+    assert (
+        np.abs(s["rho"][inner] / 1000.0 - 1.0).mean() <= 0.0011
+    )  # the 0.1 % tolerance, measured 0.103 %
     assert max(speeds) < 0.05 and sim.guard_hits == 0
     assert (
         sim.binding_limit in ("CFL", "body force") and sim.dt > 2e-3
@@ -128,17 +128,20 @@ def test_dam_break_front_runs_with_wcsphs(ti_cpu):
     """Until the surge meets the far wall (0.3 s), the front is within 2 % of WCSPH's at the
     same resolution and the same physics: 3,000 particles, and WCSPH without the artificial
     viscosity that only its stiff equation of state needs (measured: 0.9 %; against WCSPH
-    with its default alpha = 0.05, DFSPH runs 2.4 % ahead)."""
-    fronts = {}
-    for solver, extra in (("wcsph", {"alpha": 0.0}), ("dfsph", {})):
+    with its default alpha = 0.05, DFSPH runs 2.4 % ahead). With the lagged wall push too:
+    0.9-1.1 % (2.3 % before its smoothed p~ was capped, boundary/akinci2012.py)."""
+    cases = (("wcsph", {"alpha": 0.0}), ("dfsph", {}), ("dfsph", {"wall_pressure_lag": 0.2}))
+    fronts = []
+    for solver, extra in cases:
         sim = Simulation.from_scene("dam_break", particles=3000, pressure_solver=solver, **extra)
-        fronts[solver] = []
+        fronts.append([])
         for _ in range(6):
             sim.advance(0.05)
-            fronts[solver].append(front_position(sim.state()["x"]))
-    wcsph, dfsph = np.array(fronts["wcsph"]), np.array(fronts["dfsph"])
+            fronts[-1].append(front_position(sim.state()["x"]))
+    wcsph, *dfsph = np.array(fronts)
     assert wcsph[-1] > 0.6  # it ran
-    assert np.max(np.abs(dfsph - wcsph) / wcsph) <= 0.02
+    for front in dfsph:
+        assert np.max(np.abs(front - wcsph) / wcsph) <= 0.02
 
 
 def test_a_tall_column_starts_from_its_hydrostatic_pressure(ti_cpu):

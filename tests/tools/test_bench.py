@@ -24,9 +24,7 @@ def small_matrix(quick, peers=None):
             bench.tank_row(solver, s, particles=300, seconds=0.1) for s in bench.settings(solver)
         )
         yield bench.drop_row("brackbill", solver, seconds=0.05)
-    # 800 particles: at 400 the front's first 0.05 s is noise (5 % from DFSPH before stop 33's
-    # lagged wall push, 13 % after; at 800 8 % and 6 %)
-    yield from bench.dam_break_rows(800, seconds=0.05, samples=2)
+    yield from bench.dam_break_rows(400, seconds=0.05, samples=2)
 
 
 @pytest.fixture(scope="module")
@@ -65,7 +63,7 @@ def test_every_solver_gets_its_rows_and_settings(rows):
         r["setting"] for r in result if r["solver"] == "dfsph" and r["case"] == "at rest 20 deep"
     ]
     # as written, then its REST_OPTIONS
-    assert rests == ["", "wall_pressure_lag=0", "warm_start=0.75"]
+    assert rests == ["", "wall_pressure_lag=0.2", "wall_pressure_lag=0.2, warm_start=0.75"]
 
 
 def test_a_setting_scales_the_value_in_force(ti_cpu):
