@@ -100,11 +100,11 @@ def test_deep_water_comes_to_rest_with_the_lagged_wall_push(ti_cpu):
 
 def test_the_lagged_wall_push_lets_a_stronger_warm_start_hold_at_rest(ti_cpu):
     """With the lag, the 20-spacing tank at rest takes about half the iterations a step from
-    0.85 of the last step's p~ as from 0.5 (measured 11.3-11.5 against 27.5) and still sits
+    0.85 of the last step's p~ as from 0.5 (measured 11.5-11.6 against 27.5) and still sits
     still (0.019-0.042 m/s; from 0.85 without the lag it rings: docs/dfsph.md)."""
     counts = {}
     for warm in (0.5, 0.85):
-        sim = Simulation(Scene.from_dict(TANK).with_params(wall_pressure_lag=0.2, warm_start=warm))
+        sim = tank(wall_pressure_lag=0.2, warm_start=warm)
         sim.advance(1.0)
         steps, total = sim.steps, sim.status()["mean_iterations"] * sim.steps
         fastest = 0.0
