@@ -77,8 +77,7 @@ class BoundaryModel_Akinci2012:
 
     def calibrate(self, params):
         factor, lag = params["wall_pressure_factor"], params["wall_pressure_lag"]
-        self.c.factor[None], self.c.lag[None] = factor, lag
-        self.c.share[None] = factor if lag == 0.0 else 1.0
+        self.c.set(factor=factor, lag=lag, share=factor if lag == 0.0 else 1.0)
 
     @ti.func
     def sums(self, i):

@@ -38,6 +38,7 @@ import numpy as np
 import taichi as ti
 
 from ..core.fields import Fields
+from ..core.host import Writes, fill, load, read
 from ..core.timestep import NO_LIMIT
 from .sampling import body_name
 
@@ -132,70 +133,73 @@ class MovingWalls:
         self._upload(shapes)
 
     def _upload(self, shapes):
-        for k, g in enumerate(self.groups):
-            self.pivot[k], self.pivot_clockwise[k] = g.pivot, g.pivot_clockwise
-            self.mass[k], self.inertia[k] = g.mass, g.inertia
-            m = g.motion
-            if m is not None:
-                self.low[k], self.high[k] = m.limits
-                self.key_rate[k] = m.key_rate
-                self.rate[k], self.translation[k] = m.rate, m.velocity
-                self.start[k], self.stop[k] = m.start, min(m.stop, 1e30)
-                self.key_count[k] = len(m.keys)
-                if len(m.keys) > MOST_KEYS:
-                    raise ValueError(f"a motion has more than {MOST_KEYS} key frames")
-                for j, key in enumerate(m.keys):
-                    self.keys[k, j] = key
+        """The groups, their motions and shapes onto the device (one launch for the values,
+        one for the particles' arrays)."""
+        with Writes() as w:
+            for k, g in enumerate(self.groups):
+                w[self.pivot, k], w[self.pivot_clockwise, k] = g.pivot, g.pivot_clockwise
+                w[self.mass, k], w[self.inertia, k] = g.mass, g.inertia
+                x = self.context.boundary.positions[g.first : g.first + g.count]
+                w[self.body_reach, k] = float(np.hypot(*(x - np.array(g.pivot)).T).max(initial=0))
+                if g.motion is not None:
+                    self._upload_motion(w, k, g.motion)
+            for s, (k, kind, centre, half) in enumerate(shapes):
+                w[self.shape_group, s], w[self.shape_kind, s] = k, kind
+                w[self.shape_centre, s], w[self.shape_half, s] = centre, half
+                w[self.shape_reach, s] = half[0] if kind == 1 else math.hypot(*half)
+            w[self.speed_bound] = self._speed_bound([0.0] * len(self.groups))
         if self.count:
-            rest = self.context.boundary.positions[self.first :]
-            self.rest.from_numpy(rest.astype(np.float32))
             owner = np.zeros(self.count, np.int32)
             for k, g in enumerate(self.groups):
                 owner[g.first - self.first : g.first - self.first + g.count] = k
-            self.group.from_numpy(owner)
-        self._bound_speed()
-        for s, (k, kind, centre, half) in enumerate(shapes):
-            self.shape_group[s], self.shape_kind[s] = k, kind
-            self.shape_centre[s], self.shape_half[s] = centre, half
-            self.shape_reach[s] = half[0] if kind == 1 else math.hypot(*half)
-        for k, g in enumerate(self.groups):
-            x = self.context.boundary.positions[g.first : g.first + g.count]
-            self.body_reach[k] = float(np.hypot(*(x - np.array(g.pivot)).T).max(initial=0.0))
+            load((self.rest, self.context.boundary.positions[self.first :]), (self.group, owner))
 
-    def _bound_speed(self):
-        """The fastest a prescribed motion's particles can move, ahead of the step: its key
-        frames', rates' and tilt keys' turn rate times its reach from a pivot, plus its
-        translation (the step then shortens before a fast tilt starts, not after)."""
+    def _upload_motion(self, w, k, m):
+        """Group k's prescribed motion into the writes `w`."""
+        if len(m.keys) > MOST_KEYS:
+            raise ValueError(f"a motion has more than {MOST_KEYS} key frames")
+        w[self.low, k], w[self.high, k] = m.limits
+        w[self.key_rate, k] = m.key_rate
+        w[self.rate, k], w[self.translation, k] = m.rate, m.velocity
+        w[self.start, k], w[self.stop, k] = m.start, min(m.stop, 1e30)
+        w[self.key_count, k] = len(m.keys)
+        for j, key in enumerate(m.keys):
+            w[self.keys, k, j] = key
+
+    def _speed_bound(self, tilt_rates):
+        """The fastest a prescribed motion's particles can move, ahead of the step, with each
+        group turned by the tilt keys at `tilt_rates` (rad/s): its key frames', rates' and tilt
+        keys' turn rate times its reach from a pivot, plus its translation (the step then
+        shortens before a fast tilt starts, not after)."""
         rest, bound = self.context.boundary.positions, 0.0
         for k, g in enumerate(self.groups):
             if g.motion is None:
                 continue
             m, x = g.motion, rest[g.first : g.first + g.count]
             reach = max(np.hypot(*(x - p).T).max() for p in (g.pivot, g.pivot_clockwise))
-            turn, move = abs(m.rate) + abs(self.tilt_rate[k]), math.hypot(*m.velocity)
+            turn, move = abs(m.rate) + abs(tilt_rates[k]), math.hypot(*m.velocity)
             for a, b in zip(m.keys, m.keys[1:]):
                 span = b[0] - a[0]
                 turn_keys = abs(b[1] - a[1]) / span
                 move_keys = math.hypot(b[2] - a[2], b[3] - a[3]) / span
                 bound = max(bound, (turn + turn_keys) * reach + move + move_keys)
             bound = max(bound, turn * reach + move)
-        self.speed_bound[None] = bound
+        return bound
 
     # --- set-up and commands ---------------------------------------------------------------
     def reset(self):
         """Every group back to its pose at t = 0, at rest; the grid binned."""
-        for field in (self.angle, self.omega, self.tilt, self.tilt_rate, self.tilt_speed,
-                      self.torque):  # fmt: skip
-            field.fill(0.0)
-        for field in (self.offset, self.velocity, self.force):
-            field.fill(0.0)
-        for k, g in enumerate(self.groups):
-            self.velocity[k] = g.velocity
-            self.active[k] = int(not g.spare)
+        fill(0.0, self.angle, self.omega, self.tilt, self.tilt_rate, self.tilt_speed, self.torque,
+             self.offset, self.force)  # fmt: skip
         self.dropped = set()
         spares = [self.groups[k].first for k in self.spare_groups]
-        self.context.boundary.in_use[None] = min(spares, default=self.context.boundary.count)
-        self.time0[None] = 0.0
+        with Writes() as w:
+            for k, g in enumerate(self.groups):
+                w[self.velocity, k] = g.velocity
+                w[self.active, k] = int(not g.spare)
+            w[self.context.boundary.in_use] = min(spares, default=self.context.boundary.count)
+            w[self.time0] = 0.0
+            w[self.speed_bound] = self._speed_bound([0.0] * len(self.groups))
         self._start()
 
     @ti.kernel
@@ -241,12 +245,13 @@ class MovingWalls:
         from now on. The caller has checked that it fits (Simulation.drop_box)."""
         k = next(k for k in self.spare_groups if k not in self.dropped)
         g = self.groups[k]
-        self.active[k] = 1
         self.dropped.add(k)
-        self.context.boundary.in_use[None] = g.first + g.count
-        self.angle[k], self.omega[k] = 0.0, 0.0
-        self.offset[k] = (centre[0] - g.pivot[0], centre[1] - g.pivot[1])
-        self.velocity[k] = (0.0, 0.0)
+        with Writes() as w:
+            w[self.active, k] = 1
+            w[self.context.boundary.in_use] = g.first + g.count
+            w[self.angle, k], w[self.omega, k] = 0.0, 0.0
+            w[self.offset, k] = (centre[0] - g.pivot[0], centre[1] - g.pivot[1])
+            w[self.velocity, k] = (0.0, 0.0)
         self._drop()
 
     @ti.kernel
@@ -256,14 +261,19 @@ class MovingWalls:
     def set_tilt(self, direction):
         """The tilt keys: every prescribed motion turns at its key rate, anticlockwise for
         direction 1, clockwise for -1, not at all for 0."""
+        rates = [0.0] * len(self.groups)
         for k in self.motion_groups:
-            self.tilt_rate[k] = float(np.sign(direction)) * self.groups[k].motion.key_rate
-        self._bound_speed()
+            rates[k] = float(np.sign(direction)) * self.groups[k].motion.key_rate
+        with Writes() as w:
+            for k in self.motion_groups:
+                w[self.tilt_rate, k] = rates[k]
+            w[self.speed_bound] = self._speed_bound(rates)
 
     def bodies(self):
         """Each body's state, in scene order (Simulation.bodies)."""
-        angle, omega = self.angle.to_numpy(), self.omega.to_numpy()
-        offset, velocity, pivot = (f.to_numpy() for f in (self.offset, self.velocity, self.pivot))
+        angle, omega, offset, velocity, pivot = read(
+            self.angle, self.omega, self.offset, self.velocity, self.pivot
+        )
         return [
             {
                 "x": (pivot[k] + offset[k]).astype(np.float64),
@@ -289,7 +299,7 @@ class MovingWalls:
         width, half height, is a body) rows: for drawing and for placing new water."""
         if not any(self._is_active(k) for k in range(len(self.groups))):
             return np.zeros((0, 7))  # (free_points asks for every row the emitter pours)
-        angle, offset = self.angle.to_numpy(), self.offset.to_numpy()
+        angle, offset = read(self.angle, self.offset)
         rows = []
         for k, g in enumerate(self.groups):
             if not self._is_active(k):

@@ -8,12 +8,16 @@ Vulkan where a hardware Vulkan driver is installed), else the CPU: never a softw
 Vulkan such as Mesa's lavapipe, which runs about 10 times slower than ti.cpu."""
 
 import ctypes.util
+import functools
 import glob
 import json
 import os
 import sys
+import textwrap
+import types
 
 import taichi as ti
+from taichi.lang import kernel_impl
 from taichi.lang.ast import ast_transformer_utils
 
 from .errors import ConfigError
@@ -95,6 +99,7 @@ def init(arch=None):
         ti.init(arch=chosen, default_fp=ti.f32, log_level=ti.WARN, **_init_options())
         _state["requested"] = name
         _one_line_source_positions()
+        _sources_read_once()
     elif arch is not None and arch != _state["requested"]:
         raise ConfigError(
             f"Taichi already runs on '{_state['requested']}' in this process; "
@@ -124,6 +129,26 @@ def _one_line_source_positions():
 
     get_pos_info.one_line = True
     context.get_pos_info = get_pos_info
+
+
+def _sources_read_once():
+    """Taichi 1.7 reads a kernel's or ti.func's source again each time it builds one (a kernel
+    per template instance, a ti.func at each of its call sites: 535 builds for the 34 kernels
+    of `python main.py --headless --duration 0.034 --out f.png`), with inspect (which
+    tokenises the file to find the function's end) and textwrap.fill on every line: 0.6 s of
+    its warm start under cProfile. Here each function's lines are read once and each line
+    filled once; Taichi still parses the source into a new tree each time (its transformer
+    writes into the tree). Left alone where the module is not Taichi 1.7's."""
+    names = ("getsourcelines", "getsourcefile", "textwrap")
+    if not all(hasattr(kernel_impl, name) for name in names) or hasattr(
+        kernel_impl.getsourcelines, "cache_info"
+    ):
+        return
+    kernel_impl.getsourcelines = functools.cache(kernel_impl.getsourcelines)
+    kernel_impl.getsourcefile = functools.cache(kernel_impl.getsourcefile)
+    kernel_impl.textwrap = types.SimpleNamespace(
+        fill=functools.cache(textwrap.fill), dedent=textwrap.dedent
+    )
 
 
 def _init_options():

@@ -61,8 +61,7 @@ class Context:
         return self.physics.gravity
 
     def calibrate(self, params):
-        self.physics.gravity[None] = params["gravity"]
-        self.physics.rest_density[None] = params["rest_density"]
+        self.physics.set(gravity=params["gravity"], rest_density=params["rest_density"])
 
     @ti.func
     def move(self, i, x_new, v_new, a):

@@ -10,6 +10,7 @@ import numpy as np
 import taichi as ti
 
 from .fields import Fields
+from .host import fill, load
 
 
 @ti.data_oriented
@@ -110,9 +111,7 @@ class FluidParticles:
 
     def zero_carried(self):
         """Every carried field back to 0 (a method starting on particles it has not followed)."""
-        for field, nxt in self.carried:
-            field.fill(0.0)
-            nxt.fill(0.0)
+        fill(0.0, *(field for pair in self.carried for field in pair))
 
     @ti.func
     def scatter(self, destination: ti.template(), n, reorder):
@@ -160,14 +159,13 @@ class BoundaryParticles:
             self.moved = fields.scalar(ti.i32)
             # the particles in use, the first in_use: the spare boxes not dropped yet come last
             self.in_use = fields.scalar(ti.i32)
-        self.in_use[None] = self.count
         self.positions = np.asarray(positions, np.float32)
         self.masses = np.asarray(masses, np.float32)
         self.solids = np.asarray(solids, np.int32)
 
     def sort_into(self, grid):
         """Bin the static walls once into `grid` and store them in its cell order (the moving
-        ones after them, as given)."""
+        ones after them, as given), at rest and all in use."""
         if self.count == 0:
             return
         x, m, solid = (a.copy() for a in (self.positions, self.masses, self.solids))
@@ -175,13 +173,12 @@ class BoundaryParticles:
         if ns:
             with Fields() as fields:
                 raw = fields.vector(2, ti.f32, ns)
-            raw.from_numpy(self.positions[:ns])
+            load((raw, self.positions[:ns]))
             grid.bin(raw, ns)
             order = grid.destination.to_numpy()[:ns]
             x[order], m[order], solid[order] = (
                 a[:ns] for a in (self.positions, self.masses, self.solids)
             )
-        self.x.from_numpy(x)
-        self.mass.from_numpy(m)
-        self.solid.from_numpy(solid)
-        self.v.fill(0.0)
+        at_rest, in_use = np.zeros_like(x), np.array(self.count)
+        load((self.x, x), (self.mass, m), (self.solid, solid), (self.v, at_rest),
+             (self.in_use, in_use))  # fmt: skip

@@ -73,8 +73,7 @@ class Clock:
         return dict(zip(CLOCK, self.state.to_numpy().tolist()))
 
     def calibrate(self, params):
-        self.c.time_step_factor[None] = params["time_step_factor"]
-        self.c.fixed_time_step[None] = params["time_step"]
+        self.c.set(time_step_factor=params["time_step_factor"], fixed_time_step=params["time_step"])
 
     @ti.func
     def begin(self, max_steps, seconds):

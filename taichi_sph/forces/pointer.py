@@ -53,10 +53,9 @@ class PointerForce(Force):
     def aim(self, mode=None, centre=(0.0, 0.0), velocity=(0.0, 0.0), reach=0.0):
         """Set the pointer: mode "pull", "push" or None (off), centre (m), its velocity (m/s,
         for the pull), reach R (m, > 0 where on)."""
-        self.c.mode[None] = MODES[mode] if mode is not None else 0.0
-        self.c.cx[None], self.c.cy[None] = float(centre[0]), float(centre[1])
-        self.c.ux[None], self.c.uy[None] = float(velocity[0]), float(velocity[1])
-        self.c.reach[None] = float(reach)
+        self.c.set(mode=MODES[mode] if mode is not None else 0.0,
+                   cx=float(centre[0]), cy=float(centre[1]),
+                   ux=float(velocity[0]), uy=float(velocity[1]), reach=float(reach))  # fmt: skip
 
     @ti.pyfunc
     def _bounds(self):

@@ -39,8 +39,8 @@ class Viscosity_Mueller2003(Force):
         self.c = Coefficients("dynamic_viscosity", "kinematic_viscosity")
 
     def calibrate(self, params):
-        self.c.dynamic_viscosity[None] = params["viscosity"] * params["rest_density"]
-        self.c.kinematic_viscosity[None] = params["viscosity"]
+        self.c.set(dynamic_viscosity=params["viscosity"] * params["rest_density"],
+                   kinematic_viscosity=params["viscosity"])  # fmt: skip
 
     @ti.func
     def pair(self, i, j, x_ij, r2, r):

@@ -26,6 +26,7 @@ import taichi as ti
 
 from ..config.errors import ConfigError
 from ..core.fields import Fields, Ledger
+from ..core.host import load
 
 COLOURINGS = ("speed", "density", "pressure")
 STYLES = ("surface", "particles")  # the first is the default (docs/window.md says why)
@@ -100,14 +101,10 @@ class Renderer:
             self.weight = fields.scalar(ti.f32, pixels)
             self.value = fields.scalar(ti.f32, pixels)
             self.background = fields.vector(3, ti.f32, pixels)
-        for (base, fraction), pixels_along, count in (
-            (self.columns, self.width, cells[0]),
-            (self.rows, self.height, cells[1]),
-        ):
-            cell, part = self._cells(pixels_along, count)
-            base.from_numpy(cell)
-            fraction.from_numpy(part)
-        self.background.from_numpy(self._background(sim.scene))
+        background = self._background(sim.scene)
+        load(*zip(self.columns, self._cells(self.width, cells[0])),
+             *zip(self.rows, self._cells(self.height, cells[1])),
+             (self.background, background), (self.image, background))  # fmt: skip
         # the pixels (inclusive) of the domain's box: every frame redraws only these, the
         # rest of the picture stays the background (and the colour bar, drawn each frame)
         ox, oy = self.offset[0], self.offset[1]
@@ -116,7 +113,6 @@ class Renderer:
         y1 = min(int(math.ceil(oy + h * self.scale)), self.height) - 1
         self.last = ti.Vector([x1, y1])
         self.box = ((self.first[0], x1 + 1), (self.first[1], y1 + 1))  # its ranges, for ndrange
-        self.image.copy_from(self.background)
         self.colouring = "speed"
         self.scale_range = (0.0, 1.0)  # the colouring's (low, high) of the last draw
         self._labels = None  # ((colouring, range), the legend text's box and coverage)

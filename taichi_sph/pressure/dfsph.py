@@ -69,6 +69,7 @@ from ..config.param import Param
 from ..core import reference
 from ..core.coefficients import Coefficients
 from ..core.fields import Fields
+from ..core.host import Writes, load
 from ..core.stepper import Block, Iteration
 from ..core.timestep import NO_LIMIT
 from .base import PressureSolver
@@ -129,13 +130,12 @@ class IterationLimit:
         self.c = Coefficients("dt", "target", "time_step_factor")
 
     def calibrate(self, params):
-        self.c.target[None] = params["target_iterations"]
-        self.c.time_step_factor[None] = params["time_step_factor"]
-        if params["target_iterations"] == 0:
-            self.c.dt[None] = 0.0
+        target = params["target_iterations"]
+        restart = {"dt": 0.0} if target == 0 else {}
+        self.c.set(target=target, time_step_factor=params["time_step_factor"], **restart)
 
     def reset(self):
-        self.c.dt[None] = 0.0
+        self.c.set(dt=0.0)
 
     @ti.pyfunc
     def time_step_limit(self, smoothing_length, max_speed, max_acceleration):
@@ -309,21 +309,19 @@ class TimeStepDFSPH(PressureSolver):
     def calibrate(self, params):
         self.iteration_limit.calibrate(params)
         self.walls.calibrate(params)
-        self.c.density_tolerance[None] = params["density_tolerance"]
-        self.c.divergence_tolerance[None] = params["divergence_tolerance"]
-        self.c.cfl_number[None] = params["cfl_number"]
-        self.c.warm_start[None] = params["warm_start"]
-        self.density.limit[None] = params["max_iterations"]
         divergence_on = params["divergence_tolerance"] > 0
-        self.divergence.limit[None] = params["max_iterations"] if divergence_on else 0
+        with Writes() as w:
+            for name in ("density_tolerance", "divergence_tolerance", "cfl_number", "warm_start"):
+                w[getattr(self.c, name)] = params[name]
+            w[self.density.limit] = params["max_iterations"]
+            w[self.divergence.limit] = params["max_iterations"] if divergence_on else 0
 
     def activate(self):
         """No warm start from particles this solver has not followed; counters from zero."""
         self.context.fluid.zero_carried()
         self.iteration_limit.reset()
-        for coefficients in (self.peak, self.report):
-            for name in coefficients.names:
-                getattr(coefficients, name)[None] = 0.0
+        self.peak.zero()
+        self.report.zero()
 
     def start(self, x, params):
         """Warm-start the first step from the hydrostatic pressure, p~ = g d for a particle a
@@ -344,9 +342,8 @@ class TimeStepDFSPH(PressureSolver):
         surface = highest + 0.5 * spacing
         warm = np.zeros(self.context.fluid.capacity, np.float32)
         warm[: len(x)] = g * (surface - x[:, 1])
-        self.warm_next.from_numpy(warm)
-        self.walls.lagged_next.from_numpy(warm)
-        self.peak.p_rho2[None] = float(warm.max())
+        load((self.warm_next, warm), (self.walls.lagged_next, warm))
+        self.peak.set(p_rho2=float(warm.max()))
 
     @ti.pyfunc
     def time_step_limit(self, smoothing_length, max_speed, max_acceleration):

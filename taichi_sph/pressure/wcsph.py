@@ -102,11 +102,11 @@ class TimeStepWCSPH(PressureSolver):
 
     def calibrate(self, params):
         c = params["sound_speed"]
-        self.c.stiffness[None] = (
-            params["rest_density"] * c**2 / TAIT_GAMMA
-        )  # eq. 8: B = rho0 c^2 / 7
-        self.c.sound_speed[None] = c
-        self.c.artificial_viscosity[None] = params["alpha"] * 0.5 * self.context.support_radius * c
+        self.c.set(
+            stiffness=params["rest_density"] * c**2 / TAIT_GAMMA,  # eq. 8: B = rho0 c^2 / 7
+            sound_speed=c,
+            artificial_viscosity=params["alpha"] * 0.5 * self.context.support_radius * c,
+        )
 
     @ti.pyfunc
     def time_step_limit(self, smoothing_length, max_speed, max_acceleration):

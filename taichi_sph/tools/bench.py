@@ -347,7 +347,10 @@ def _run_columns(case, sim, wall, steps, seconds, setting=None):
 
 
 def cold_start_seconds():
-    """Seconds from a fresh process to the first bucket step with an empty kernel cache."""
+    """Seconds from a fresh process to the first bucket step with an empty kernel cache. The
+    process starts in the folder that holds this package (`python -c` puts its working
+    folder first on the path), so a second checkout times its own code, not the caller's."""
+    package_root = Path(__file__).resolve().parents[2]
     with tempfile.TemporaryDirectory() as cache:
         env = {**os.environ, "TI_OFFLINE_CACHE_FILE_PATH": cache, "TI_SKIP_VERSION_CHECK": "ON"}
         code = (
@@ -355,9 +358,8 @@ def cold_start_seconds():
             "s = Simulation.from_scene('bucket', particles=625); s.step(); "
             "print(time.perf_counter() - t)"
         )
-        out = subprocess.run(
-            [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True
-        )
+        out = subprocess.run([sys.executable, "-c", code], env=env, cwd=package_root,
+                             capture_output=True, text=True, check=True)  # fmt: skip
         return float(out.stdout.strip().splitlines()[-1])
 
 

@@ -147,13 +147,13 @@ class SurfaceTension_Akinci2013(PairwiseCohesion, SurfaceTension):
         factor = cohesion_line_tension_factor(self.pair_weight, ctx.spacing, self.kernels.support)
         # a_i = -k sum_j (C / r) x_ij with k = gamma m (n m = m / dx^2, the sums' kernel mass)
         k = params["sigma"] / (ctx.kernel_mass / ctx.spacing**2 * factor)
-        self.c.cohesion[None] = k / DELIVERED_PER_SIGMA
-        self.c.gamma[None] = k / DELIVERED_PER_SIGMA / ctx.kernel_mass
         # Young-Dupre: W = sigma (1 + cos theta), sigma the cohesion's Kirkwood-Buff tension
         cohesion_sigma = params["sigma"] / DELIVERED_PER_SIGMA
         work = cohesion_sigma * (1.0 + math.cos(math.radians(params["contact_angle"])))
-        factor = adhesion_work_factor(ctx.kernel_mass, ctx.spacing, ctx.support_radius)
-        self.c.adhesion[None] = max(0.0, work) / factor
+        adhesion = adhesion_work_factor(ctx.kernel_mass, ctx.spacing, ctx.support_radius)
+        cohesion = k / DELIVERED_PER_SIGMA
+        gamma = cohesion / ctx.kernel_mass
+        self.c.set(cohesion=cohesion, gamma=gamma, adhesion=max(0.0, work) / adhesion)
 
     @ti.func
     def prepare(self, n):

@@ -32,7 +32,7 @@ class SurfaceTension(Force):
         self.c = Coefficients("sigma", *coefficients)
 
     def calibrate(self, params):
-        self.c.sigma[None] = params["sigma"]
+        self.c.set(sigma=params["sigma"])
 
     def bulk_pressure(self, x, inner):
         """The mean pressure (Pa) the model's own force holds at the particles `inner` of the

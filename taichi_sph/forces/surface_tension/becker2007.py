@@ -139,7 +139,7 @@ class SurfaceTension_Becker2007(PairwiseCohesion, SurfaceTension):
         factor = cohesion_line_tension_factor(self.pair_weight, ctx.spacing, self.kernels.support)
         # n m = m / dx^2, with the kernel mass of the sums
         kirkwood_buff = params["sigma"] / (ctx.kernel_mass / ctx.spacing**2 * factor)
-        self.c.cohesion[None] = kirkwood_buff / DELIVERED_PER_SIGMA[self.kernel]
+        self.c.set(cohesion=kirkwood_buff / DELIVERED_PER_SIGMA[self.kernel])
 
     @ti.func
     def lists_rebuilt(self, n):

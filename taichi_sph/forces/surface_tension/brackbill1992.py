@@ -98,14 +98,14 @@ class SurfaceTension_Brackbill1992(SurfaceTension):
 
     def calibrate(self, params):
         super().calibrate(params)
-        self.c.normal_threshold[None] = params["normal_threshold"] / self.context.support_radius
         rho0 = params["rest_density"]
         needed = params["surface_ohnesorge"] * math.sqrt(
             params["sigma"] * self.context.spacing / rho0
         )
-        self.c.surface_viscosity[None] = (
-            max(0.0, needed - params["viscosity"]) * rho0
-        )  # dynamic, Pa s
+        self.c.set(
+            normal_threshold=params["normal_threshold"] / self.context.support_radius,
+            surface_viscosity=max(0.0, needed - params["viscosity"]) * rho0,  # dynamic, Pa s
+        )
 
     @ti.func
     def prepare(self, n):
