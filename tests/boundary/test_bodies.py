@@ -56,9 +56,15 @@ def free_surface(sim):
     return np.median(tops) + 0.5 * sim.spacing
 
 
-@pytest.mark.parametrize("solver", ["dfsph", "wcsph"])
-def test_boxes_float_at_the_draft_archimedes_gives_and_a_heavy_one_sinks(solver):
-    sim = Simulation(tank_with_boxes(solver))
+# (solver, its parameters): DFSPH as it comes, with the lagged wall push (the float scene's), WCSPH
+ARCHIMEDES = {"dfsph": ("dfsph", {}), "dfsph, lagged walls": ("dfsph", {"wall_pressure_lag": 0.2}),
+              "wcsph": ("wcsph", {})}  # fmt: skip
+
+
+@pytest.mark.parametrize("case", list(ARCHIMEDES))
+def test_boxes_float_at_the_draft_archimedes_gives_and_a_heavy_one_sinks(case):
+    solver, params = ARCHIMEDES[case]
+    sim = Simulation(tank_with_boxes(solver).with_params(**params))
     sim.advance(1.0)
     drafts, angles, sunk = [], [], []
     for _ in range(10):  # averaged over the second second: the boxes heave a little
@@ -73,15 +79,16 @@ def test_boxes_float_at_the_draft_archimedes_gives_and_a_heavy_one_sinks(solver)
         expected = density / 1000.0 * HEIGHT
         assert abs(draft - expected) < 0.05 * HEIGHT, (density, draft, expected)
     assert np.max(angles) < 3.0  # flat: a box twice as wide as high is stable
-    # the heavy one on the floor: under WCSPH its bottom a spacing above it (the contacts keep
-    # a film of water one particle thick under a body: boundary/moving.py) and at rest; under
-    # DFSPH it rocks on that film (docs/bodies.md: the incompressible film's added mass,
-    # explicitly coupled), within a few spacings of the floor
+    # the heavy one on the floor: under WCSPH, and under DFSPH with the lagged wall push, its
+    # bottom a spacing above it (the contacts keep a film of water one particle thick under a
+    # body: boundary/moving.py) and at rest (measured 11.4 mm, 0.01 m/s; 13 mm, 0.011 m/s);
+    # under DFSPH with the whole mirror in the solve it rocks on that film (docs/bodies.md),
+    # within a few spacings of the floor (25 mm, 0.035 m/s)
     bottom, speed = np.mean(sunk, axis=0)
-    if solver == "wcsph":
-        assert bottom < 1.5 * sim.spacing and speed < 0.02, (bottom, speed)
-    else:
+    if case == "dfsph":
         assert bottom < 4.0 * sim.spacing and speed < 0.25, (bottom, speed)
+    else:
+        assert bottom < 1.5 * sim.spacing and speed < 0.02, (bottom, speed)
 
 
 def blob_with_a_pushed_box(solver):
