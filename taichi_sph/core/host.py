@@ -2,14 +2,15 @@
 
 In Taichi 1.7 every `field[i] = value`, `field[i]`, `field.fill`, `field.from_numpy` and
 `field.to_numpy` made from Python compiles a small kernel of its own, per field: 20-60 ms
-each on an empty kernel cache, 2-5 ms each from the cache (where it is compiled again from
-LLVM IR). A simulation's set-up made about 70 of them: 4.2 s of the 11.7 s of a cold
+each on an empty kernel cache, 2-15 ms each from the cache (where LLVM compiles it again from
+its IR). A simulation's set-up made about 70 of them: 4.2 s of the 11.7 s of a cold
 `python main.py --headless --duration 0.034 --out f.png` and 1.0 s of its warm 3.5-4 s
 (measured with a wrapper timing each call; docs/limits.md, Cold start). Here the fields of
 one call go to one kernel, compiled once for the tuple of fields it names (a template
-argument); the values travel in two arrays, float32 for float fields and int32 for integer
-ones, so every value arrives exactly as numpy's astype would make it (no float64, which
-Metal lacks).
+argument) and run serially as one task; the values travel in two arrays, float32 for float
+fields and int32 for integer ones (the elements' indices in a third), so every value arrives
+exactly as numpy's astype would make it (no float64, which Metal lacks; no field here is
+64-bit).
 
     with Writes() as w:
         w[self.mass, k] = g.mass           # element k of a 1-D field
