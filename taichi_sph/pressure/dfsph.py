@@ -238,8 +238,13 @@ class TimeStepDFSPH(PressureSolver):
         },  # 0.01 %, up to 1,000 iterations
     }
     BENCH_SETTINGS = ({"density_tolerance": 0.1, "max_iterations": 10.0},)
-    # deep water at rest, then with the stronger warm start the lag lets it hold (docs/dfsph.md)
-    REST_OPTIONS = ({"wall_pressure_lag": 0.2}, {"wall_pressure_lag": 0.2, "warm_start": 0.75})
+    # deep water at rest with the lag, then with the stronger warm start it lets hold, then with
+    # the step held near 5 iterations (the pressure-solve issue's targets at rest: docs/dfsph.md)
+    REST_OPTIONS = (
+        {"wall_pressure_lag": 0.2},
+        {"wall_pressure_lag": 0.2, "warm_start": 0.75},
+        {"wall_pressure_lag": 0.2, "target_iterations": 5.0},
+    )
     limit_name = "CFL"
     # None: at the CFL step the fastest particle moves 0.4 spacing, more than half any useful skin,
     # so the lists are rebuilt every step anyway; without a skin they hold only the pairs

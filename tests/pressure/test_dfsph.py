@@ -116,6 +116,24 @@ def test_the_lagged_wall_push_lets_a_stronger_warm_start_hold_at_rest(ti_cpu):
     assert counts[0.85] < 0.6 * counts[0.5]
 
 
+def test_an_iteration_target_and_the_lagged_push_hold_water_at_rest_in_few_iterations(ti_cpu):
+    """The pressure-solve issue's targets at rest, with `target_iterations = 5` and the lagged
+    wall push: the 20-spacing tank takes at most 5 density iterations a step and 3,000 a
+    simulated second over 0.5 s after 1 s, and sits still (measured in the users' build
+    4.3-4.6 a step, 2,830-2,900 a second, 0.032-0.034 m/s at the step and 0.9 of it; as it
+    comes, 40.3 and 8,070; docs/dfsph.md)."""
+    sim = tank(wall_pressure_lag=0.2, target_iterations=5)
+    sim.advance(1.0)
+    steps, total = sim.steps, sim.status()["mean_iterations"] * sim.steps
+    fastest = 0.0
+    for _ in range(10):
+        sim.advance(0.05)
+        fastest = max(fastest, float(np.abs(sim.state()["v"]).max()))
+    iterations = sim.status()["mean_iterations"] * sim.steps - total
+    assert iterations / (sim.steps - steps) <= 5.0 and iterations / 0.5 <= 3000.0
+    assert fastest < 0.05 and sim.guard_hits == 0
+
+
 def test_brackbill_square_drop_ends_round(ti_cpu):
     sim = Simulation.from_scene(
         "drop", surface_tension="brackbill", pressure_solver="dfsph", duration=0.6

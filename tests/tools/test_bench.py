@@ -63,7 +63,8 @@ def test_every_solver_gets_its_rows_and_settings(rows):
         r["setting"] for r in result if r["solver"] == "dfsph" and r["case"] == "at rest 20 deep"
     ]
     # as written, then its REST_OPTIONS
-    assert rests == ["", "wall_pressure_lag=0.2", "wall_pressure_lag=0.2, warm_start=0.75"]
+    assert rests == ["", "wall_pressure_lag=0.2", "wall_pressure_lag=0.2, warm_start=0.75",
+                     "wall_pressure_lag=0.2, target_iterations=5"]  # fmt: skip
 
 
 def test_a_setting_scales_the_value_in_force(ti_cpu):
