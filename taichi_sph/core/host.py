@@ -21,6 +21,8 @@ exactly as numpy's astype would make it (no float64, which Metal lacks; no field
     angle, offset = read(self.angle, self.offset)   # whole fields as arrays
 """
 
+import functools
+
 import numpy as np
 import taichi as ti
 from taichi.lang.util import to_numpy_type
@@ -34,7 +36,7 @@ class Writes:
     the last value."""
 
     def __init__(self):
-        self._writes = {}  # field: ([index tuples], [component arrays]), in the order first set
+        self._writes = {}  # field: ([index tuples], [their components]), in the order first set
 
     def __setitem__(self, key, value):
         field, *index = key if isinstance(key, tuple) else (key,)
@@ -42,22 +44,24 @@ class Writes:
             index = index[0]
         if len(index) != len(field.shape):
             raise IndexError(f"{len(index)} indices for a field of shape {tuple(field.shape)}")
-        components = np.ravel(np.asarray(value))
+        components = (value,) if isinstance(value, (int, float)) else np.ravel(value).tolist()
         if len(components) != _width(field):
             raise ValueError(f"{len(components)} values for a field of {_width(field)} a point")
         indices, values = self._writes.setdefault(field, ([], []))
         indices.append(tuple(int(i) for i in index))
-        values.append(components)
+        values.extend(components)
 
     def send(self):
         """Write what has been set so far (one kernel launch) and start afresh."""
         if self._writes:
-            targets, values, places = [], _Values(), []
+            targets, floats, ints, places = [], [], [], []
             for field, (indices, components) in self._writes.items():
-                at = values.add(field, np.concatenate(components))
-                targets.append((field, len(indices), at, len(places)))
+                kept = ints if _is_integer(field) else floats
+                targets.append((field, len(indices), len(kept), len(places)))
+                kept.extend(components)
                 places.extend(i for index in indices for i in index)
-            _write(tuple(targets), *values.arrays(), np.array(places or [0], np.int32))
+            arrays = ((floats, np.float32), (ints, np.int32), (places, np.int32))
+            _write(tuple(targets), *(np.array(a or [0], dtype) for a, dtype in arrays))
         self._writes = {}
 
     def __enter__(self):
@@ -91,17 +95,30 @@ def load(*pairs):
 
 def read(*fields):
     """Each field as a numpy array of its own type (float32, int32), as `to_numpy` gives."""
-    layout = _Values()
-    sources = tuple((f, layout.add(f, np.zeros(int(np.prod(_array_shape(f)))))) for f in fields)
-    floats, ints = layout.arrays()
-    if sources:
-        _read(sources, floats, ints)
-    out = []
-    for field, at in sources:
-        source = ints if _is_integer(field) else floats
-        flat = source[at : at + int(np.prod(_array_shape(field)))]
-        out.append(flat.reshape(_array_shape(field)).astype(to_numpy_type(field.dtype)))
-    return out
+    if not fields:
+        return []
+    sources, sizes, parts = _read_plan(fields)
+    floats, ints = np.zeros(sizes[0], np.float32), np.zeros(sizes[1], np.int32)
+    _read(sources, floats, ints)
+    return [
+        (ints if integer else floats)[at : at + size].reshape(shape).astype(dtype)
+        for integer, at, size, shape, dtype in parts
+    ]
+
+
+@functools.lru_cache(maxsize=1024)
+def _read_plan(fields):
+    """What `read` launches for these fields, made once (status() and bodies() read every
+    frame): the kernel's sources, the two arrays' sizes, and each field's slice of them."""
+    layout, parts = _Values(), []
+    for field in fields:
+        shape, integer = _array_shape(field), _is_integer(field)
+        size = int(np.prod(shape))
+        parts.append((integer, layout.add(field, np.zeros(size)), size, shape,
+                      to_numpy_type(field.dtype)))  # fmt: skip
+    sizes = tuple(max(1, sum(len(a) for a in kept)) for kept in (layout.floats, layout.ints))
+    sources = tuple((field, part[1]) for field, part in zip(fields, parts))
+    return sources, sizes, tuple(parts)
 
 
 class _Values:
@@ -127,6 +144,7 @@ def _is_vector(field):
     return isinstance(field, ti.MatrixField)
 
 
+@functools.lru_cache(maxsize=4096)
 def _is_integer(field):
     return field.dtype in integer_types
 
