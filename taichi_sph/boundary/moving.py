@@ -134,7 +134,8 @@ class MovingWalls:
 
     def _upload(self, shapes):
         """The groups, their motions and shapes onto the device (one launch for the values,
-        one for the particles' arrays)."""
+        one for the particles' arrays); `reset`, which every Simulation runs next, sets the
+        poses and the speed bound."""
         with Writes() as w:
             for k, g in enumerate(self.groups):
                 w[self.pivot, k], w[self.pivot_clockwise, k] = g.pivot, g.pivot_clockwise
@@ -147,7 +148,6 @@ class MovingWalls:
                 w[self.shape_group, s], w[self.shape_kind, s] = k, kind
                 w[self.shape_centre, s], w[self.shape_half, s] = centre, half
                 w[self.shape_reach, s] = half[0] if kind == 1 else math.hypot(*half)
-            w[self.speed_bound] = self._speed_bound([0.0] * len(self.groups))
         if self.count:
             owner = np.zeros(self.count, np.int32)
             for k, g in enumerate(self.groups):

@@ -90,7 +90,7 @@ def load(*pairs):
             raise ValueError(f"an array of shape {array.shape} for a field of shape {shape}")
         targets.append((field, values.add(field, array.ravel())))
     if targets:
-        _load(tuple(targets), *values.arrays())
+        _transfer(tuple(targets), *values.arrays(), True)
 
 
 def read(*fields):
@@ -99,7 +99,7 @@ def read(*fields):
         return []
     sources, sizes, parts = _read_plan(fields)
     floats, ints = np.zeros(sizes[0], np.float32), np.zeros(sizes[1], np.int32)
-    _read(sources, floats, ints)
+    _transfer(sources, floats, ints, False)
     return [
         (ints if integer else floats)[at : at + size].reshape(shape).astype(dtype)
         for integer, at, size, shape, dtype in parts
@@ -191,26 +191,16 @@ def _write(
         for k in ti.static(range(len(targets))):
             field, count, at, place = ti.static(targets[k])
             rank, components, integer = ti.static(_layout(field)[:1] + _layout(field)[2:])
-            source = ti.static(ints if integer else floats)
+            flat, dtype = ti.static((ints, ti.i32) if integer else (floats, ti.f32))
             width = ti.static(max(components, 1))
             for j in range(count):  # a loop, not unrolled: a call may write hundreds
                 if ti.static(rank == 0):
-                    _put(field, None, source, at + j * width)
+                    _move(field, None, flat, dtype, at + j * width, True)
                 else:
                     index = ti.Vector(
                         [places[place + j * rank + d] for d in ti.static(range(rank))]
                     )
-                    _put(field, index, source, at + j * width)
-
-
-@ti.func
-def _put(field: ti.template(), index: ti.template(), source: ti.template(), at):
-    """Element `index` (None: the 0-D field's) from source[at...], cast to the field's type."""
-    if ti.static(_is_vector(field)):
-        for d in ti.static(range(field.n)):
-            field[index][d] = ti.cast(source[at + d], field.dtype)
-    else:
-        field[index] = ti.cast(source[at], field.dtype)
+                    _move(field, index, flat, dtype, at + j * width, True)
 
 
 @ti.kernel
@@ -235,52 +225,49 @@ def _fill(fields: ti.template(), as_float: ti.f32, as_int: ti.i32):
 
 
 @ti.kernel
-def _load(targets: ti.template(), floats: ti.types.ndarray(), ints: ti.types.ndarray()):
+def _transfer(
+    targets: ti.template(),
+    floats: ti.types.ndarray(),
+    ints: ti.types.ndarray(),
+    into_fields: ti.template(),
+):
+    """Whole fields from the arrays (`load`, into_fields True) or into them (`read`): each
+    target is (field, where its values start in its type's array), elements in order."""
     ti.loop_config(serialize=True)
     for _ in range(1):
         for k in ti.static(range(len(targets))):
             field, at = ti.static(targets[k])
             rank, strides, components, integer = ti.static(_layout(field))
-            source = ti.static(ints if integer else floats)
+            flat, dtype = ti.static((ints, ti.i32) if integer else (floats, ti.f32))
+            width = ti.static(max(components, 1))
             if ti.static(rank == 0):
-                if ti.static(components):
-                    for d in ti.static(range(components)):
-                        field[None][d] = ti.cast(source[at + d], field.dtype)
-                else:
-                    field[None] = ti.cast(source[at], field.dtype)
+                _move(field, None, flat, dtype, at, into_fields)
             else:
                 for index in ti.grouped(ti.ndrange(*field.shape)):
                     place = at
                     for d in ti.static(range(rank)):
-                        place += index[d] * strides[d] * max(components, 1)
-                    if ti.static(components):
-                        for d in ti.static(range(components)):
-                            field[index][d] = ti.cast(source[place + d], field.dtype)
-                    else:
-                        field[index] = ti.cast(source[place], field.dtype)
+                        place += index[d] * strides[d] * width
+                    _move(field, index, flat, dtype, place, into_fields)
 
 
-@ti.kernel
-def _read(sources: ti.template(), floats: ti.types.ndarray(), ints: ti.types.ndarray()):
-    ti.loop_config(serialize=True)
-    for _ in range(1):
-        for k in ti.static(range(len(sources))):
-            field, at = ti.static(sources[k])
-            rank, strides, components, integer = ti.static(_layout(field))
-            out, dtype = ti.static((ints, ti.i32) if integer else (floats, ti.f32))
-            if ti.static(rank == 0):
-                if ti.static(components):
-                    for d in ti.static(range(components)):
-                        out[at + d] = ti.cast(field[None][d], dtype)
-                else:
-                    out[at] = ti.cast(field[None], dtype)
+@ti.func
+def _move(
+    field: ti.template(),
+    index: ti.template(),
+    flat: ti.template(),
+    dtype: ti.template(),
+    at,
+    into_field: ti.template(),
+):
+    """Element `index` (None: the 0-D field's) from flat[at...] or into it, cast on the way."""
+    for d in ti.static(range(_width(field))):
+        if ti.static(into_field):
+            if ti.static(_is_vector(field)):
+                field[index][d] = ti.cast(flat[at + d], field.dtype)
             else:
-                for index in ti.grouped(ti.ndrange(*field.shape)):
-                    place = at
-                    for d in ti.static(range(rank)):
-                        place += index[d] * strides[d] * max(components, 1)
-                    if ti.static(components):
-                        for d in ti.static(range(components)):
-                            out[place + d] = ti.cast(field[index][d], dtype)
-                    else:
-                        out[place] = ti.cast(field[index], dtype)
+                field[index] = ti.cast(flat[at], field.dtype)
+        else:
+            if ti.static(_is_vector(field)):
+                flat[at + d] = ti.cast(field[index][d], dtype)
+            else:
+                flat[at] = ti.cast(field[index], dtype)

@@ -98,31 +98,9 @@ def test_deep_water_comes_to_rest_with_the_lagged_wall_push(ti_cpu):
     assert fastest < 0.1 and sim.guard_hits == 0
 
 
-def test_the_lagged_wall_push_lets_a_stronger_warm_start_hold_at_rest(ti_cpu):
-    """With the lag, the 20-spacing tank at rest takes about half the iterations a step from
-    0.85 of the last step's p~ as from 0.5 (measured 11.5-11.6 against 27.5) and still sits
-    still (0.019-0.042 m/s; from 0.85 without the lag it rings: docs/dfsph.md)."""
-    counts = {}
-    for warm in (0.5, 0.85):
-        sim = tank(wall_pressure_lag=0.2, warm_start=warm)
-        sim.advance(1.0)
-        steps, total = sim.steps, sim.status()["mean_iterations"] * sim.steps
-        fastest = 0.0
-        for _ in range(10):
-            sim.advance(0.05)
-            fastest = max(fastest, float(np.abs(sim.state()["v"]).max()))
-        counts[warm] = (sim.status()["mean_iterations"] * sim.steps - total) / (sim.steps - steps)
-        assert fastest < 0.06 and sim.guard_hits == 0
-    assert counts[0.85] < 0.6 * counts[0.5]
-
-
-def test_an_iteration_target_and_the_lagged_push_hold_water_at_rest_in_few_iterations(ti_cpu):
-    """The pressure-solve issue's targets at rest, with `target_iterations = 5` and the lagged
-    wall push: the 20-spacing tank takes at most 5 density iterations a step and 3,000 a
-    simulated second over 0.5 s after 1 s, and sits still (measured in the users' build
-    4.3-4.6 a step, 2,830-2,900 a second, 0.032-0.034 m/s at the step and 0.9 of it; as it
-    comes, 40.3 and 8,070; docs/dfsph.md)."""
-    sim = tank(wall_pressure_lag=0.2, target_iterations=5)
+def at_rest(sim):
+    """After 1 s of settling, over 0.5 s: the density iterations a step and a simulated second,
+    and the fastest particle seen every 0.05 s."""
     sim.advance(1.0)
     steps, total = sim.steps, sim.status()["mean_iterations"] * sim.steps
     fastest = 0.0
@@ -130,7 +108,30 @@ def test_an_iteration_target_and_the_lagged_push_hold_water_at_rest_in_few_itera
         sim.advance(0.05)
         fastest = max(fastest, float(np.abs(sim.state()["v"]).max()))
     iterations = sim.status()["mean_iterations"] * sim.steps - total
-    assert iterations / (sim.steps - steps) <= 5.0 and iterations / 0.5 <= 3000.0
+    return iterations / (sim.steps - steps), iterations / 0.5, fastest
+
+
+def test_the_lagged_wall_push_lets_a_stronger_warm_start_hold_at_rest(ti_cpu):
+    """With the lag, the 20-spacing tank at rest takes about half the iterations a step from
+    0.85 of the last step's p~ as from 0.5 (measured 11.5-11.6 against 27.5) and still sits
+    still (0.019-0.042 m/s; from 0.85 without the lag it rings: docs/dfsph.md)."""
+    counts = {}
+    for warm in (0.5, 0.85):
+        sim = tank(wall_pressure_lag=0.2, warm_start=warm)
+        counts[warm], _, fastest = at_rest(sim)
+        assert fastest < 0.06 and sim.guard_hits == 0
+    assert counts[0.85] < 0.6 * counts[0.5]
+
+
+def test_an_iteration_target_and_the_lagged_push_hold_water_at_rest_in_few_iterations(ti_cpu):
+    """The pressure-solve issue's targets at rest, with `target_iterations = 5` and the lagged
+    wall push: the 20-spacing tank takes at most 5 density iterations a step and 3,000 a
+    simulated second over 0.5 s after 1 s, and sits still (this tank measured 4.89 and 4.76 a
+    step, 2,956 and 2,934 a second, 0.031 and 0.025 m/s at the step and 0.9 of it; the
+    bench's 4.3-4.6 and 2,830-2,900; as it comes, 40.3 and 8,070: docs/dfsph.md)."""
+    sim = tank(wall_pressure_lag=0.2, target_iterations=5)
+    per_step, per_second, fastest = at_rest(sim)
+    assert per_step <= 5.0 and per_second <= 3000.0
     assert fastest < 0.05 and sim.guard_hits == 0
 
 
