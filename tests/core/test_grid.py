@@ -56,3 +56,40 @@ def test_neighbours_equal_brute_force(ti_cpu, serial, h):
     assert np.array_equal(got, expected)
     cells = grid.cell_start.to_numpy()
     assert cells[0] == 0 and cells[-1] == n and np.all(np.diff(cells) >= 0)
+
+
+def test_a_list_too_short_counts_its_overflow_and_keeps_true_neighbours(ti_cpu):
+    """A list with 6 slots over particles with 10-30 neighbours each: the count is capped at
+    6, the overflow counts every neighbour past it, and the slots before the last hold true
+    neighbours (the last one is rewritten by each candidate once the list is full: a run
+    whose lists overflow stops, core/stepper.py)."""
+    ti = ti_cpu
+    from taichi_sph.core.grid import NeighbourGrid
+    from taichi_sph.core.neighbours import NeighbourList
+
+    rng = np.random.default_rng(3)
+    x = np.sort(rng.uniform(0.0, 0.2, size=(400, 2)).astype(np.float32), axis=0)
+    n, reach, slots = len(x), 0.025, 6
+    grid = NeighbourGrid((0.0, 0.0), (0.2, 0.2), reach, n)
+    points = ti.Vector.field(2, ti.f32, shape=n)
+    points.from_numpy(x)
+    grid.bin(points, n)
+    sx = np.empty_like(x)
+    sx[grid.destination.to_numpy()] = x
+    points.from_numpy(sx)  # in cell order, as the fluid's arrays are after a sort
+    grid.bin(points, n)
+    lists = NeighbourList(points, grid, n, reach, 0.0, slots)
+    overflow = ti.field(ti.f32, shape=())
+
+    @ti.kernel
+    def build():
+        lists.build(n, overflow)
+
+    build()
+    within = ((sx[:, None, :] - sx[None, :, :]) ** 2).sum(-1) < np.float32(reach * reach)
+    true_count = within.sum(1)
+    assert true_count.min() > slots  # every list overflows
+    assert np.array_equal(lists.count.to_numpy(), np.minimum(true_count, slots))
+    assert overflow[None] == (true_count - slots).sum()
+    index = lists.index.to_numpy()
+    assert all(within[i, index[i, : slots - 1]].all() for i in range(n))
