@@ -25,6 +25,7 @@ import numpy as np
 import taichi as ti
 
 from ..config.errors import ConfigError
+from ..config.runtime import on_cpu
 from ..core.fields import Fields, Ledger
 from ..core.host import load
 
@@ -86,6 +87,11 @@ class Renderer:
         # the surface's smoothing radius, pixels (at least a dot's, so coarse pictures stay filled)
         self.reach = max(self.radius * 1.5, SURFACE_REACH * sim.spacing * self.scale)
         self.style = style
+        # splat serially on the CPU: Taichi demotes a serial loop's += to plain adds, and the
+        # atomic adds of a parallel splat cost more than the second core gives (measured: the
+        # surface view's splat 1.63 -> 0.81 ms at 480 x 360, 3,000 particles); a GPU needs the
+        # parallel loop
+        self.serial = on_cpu()
         # the surface's field lives on a grid of cells a third of its reach (bilinear between):
         # a ninth of the pixels' splatting (measured: 8.4 -> ms a frame at 1020 x 540)
         self.cell = max(1.0, self.reach / 3.0)
@@ -237,11 +243,18 @@ class Renderer:
     def frame(self):
         """The current frame as a (height, width, 3) uint8 array, top row first, with the
         colour bar's range and unit written beside it."""
-        img = self.draw().to_numpy()
-        pixels = np.flipud(
-            np.transpose(np.clip(img * 255.0 + 0.5, 0, 255).astype(np.uint8), (1, 0, 2))
-        )
+        self.draw()
+        pixels = np.empty((self.height, self.width, 3), np.uint8)
+        self._to_pixels(pixels)  # one pass (to_numpy, then NumPy's clip and cast: 2 ms a frame)
         return self._label_legend(pixels) if self.has_legend else pixels
+
+    @ti.kernel
+    def _to_pixels(self, out: ti.types.ndarray(dtype=ti.u8, ndim=3)):
+        """The image's colours in [0, 1] as bytes, rows top first."""
+        for a, b in self.image:
+            c = ti.math.clamp(self.image[a, b] * 255.0 + 0.5, 0.0, 255.0)
+            for k in ti.static(range(3)):
+                out[self.height - 1 - b, a, k] = ti.cast(c[k], ti.u8)
 
     def _label_legend(self, pixels):
         """The bar's high value at its top, its low value at its bottom and the quantity with
@@ -321,6 +334,7 @@ class Renderer:
         for i, j in ti.ndrange(*self.box):
             self.weight[i, j] = 0.0
             self.value[i, j] = 0.0
+        ti.loop_config(serialize=self.serial)
         for p in range(n):
             centre = x[p] * self.scale + self.offset
             q = self._quantity(p, v, rho, pressure, colouring, low, high)
@@ -356,6 +370,7 @@ class Renderer:
         for u, w in self.field:
             self.field[u, w] = ti.Vector([0.0, 0.0])
         r, cell = self.reach, self.cell
+        ti.loop_config(serialize=self.serial)
         for p in range(n):
             centre = (x[p] * self.scale + self.offset) / cell  # in cells
             q = self._quantity(p, v, rho, pressure, colouring, low, high)
