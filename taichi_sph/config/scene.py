@@ -421,8 +421,9 @@ class Scene:
                     f"{source}: [[motion]] of solids {[k + 1 for k in motion.solids]} "
                     "translates with no stop: it would leave the domain"
                 )
+            # each time once: a motion that only the keys turn has one (t = 0), not 201
             times = np.linspace(0.0, motion.horizon(), 201)
-            for t in np.concatenate([times, [k[0] for k in motion.keys]]):
+            for t in np.unique(np.concatenate([times, [k[0] for k in motion.keys]])):
                 angle, offset = motion.prescribed(t)
                 low, high = motion.limits
                 for a in (min(max(angle, low), high), *np.linspace(low, high, 37)):
