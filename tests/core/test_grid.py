@@ -59,17 +59,17 @@ def test_neighbours_equal_brute_force(ti_cpu, serial, h):
 
 
 def test_a_list_too_short_counts_its_overflow_and_keeps_true_neighbours(ti_cpu):
-    """A list with 6 slots over particles with 10-30 neighbours each: the count is capped at
-    6, the overflow counts every neighbour past it, and the slots before the last hold true
-    neighbours (the last one is rewritten by each candidate once the list is full: a run
+    """A list with 12 slots over particles with 19-61 within reach each: the count is capped
+    at 12, the overflow counts every neighbour past it, and the slots before the last hold
+    true neighbours (the last one is rewritten by each candidate once the list is full: a run
     whose lists overflow stops, core/stepper.py)."""
     ti = ti_cpu
     from taichi_sph.core.grid import NeighbourGrid
     from taichi_sph.core.neighbours import NeighbourList
 
     rng = np.random.default_rng(3)
-    x = np.sort(rng.uniform(0.0, 0.2, size=(400, 2)).astype(np.float32), axis=0)
-    n, reach, slots = len(x), 0.025, 6
+    x = rng.uniform(0.0, 0.2, size=(1000, 2)).astype(np.float32)
+    n, reach, slots = len(x), 0.025, 12
     grid = NeighbourGrid((0.0, 0.0), (0.2, 0.2), reach, n)
     points = ti.Vector.field(2, ti.f32, shape=n)
     points.from_numpy(x)
