@@ -393,6 +393,7 @@ def headless(scene, size, args):
     from .io.recorder import FrameRecorder, advance_through
 
     started = time.perf_counter()
+    scene = scene.without_key_motions()  # no window, no tilt keys
     sim, renderer = start(scene, size, arch=args.arch, style=args.render)
     fps = sim.params["fps"]
     frame_count = max(

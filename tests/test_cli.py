@@ -202,3 +202,17 @@ def test_quality_presets_scale_the_scene_and_yield_to_explicit_settings():
     assert configured_scene("bucket", "fast").params["divergence_tolerance"] == 0.0
     result = run("--headless", "--quality", "quick", "--out", "x.gif")
     assert result.returncode == 2 and "invalid choice: 'quick'" in result.stderr
+
+
+def test_a_headless_bucket_runs_its_solids_as_static(tmp_path):
+    """`--headless` runs the bucket without its tilt machinery (no window, no tilt keys:
+    Scene.without_key_motions): the dump lists no moving shapes, and the water's load on the
+    bucket's floor is still reported under its scene name."""
+    dump = tmp_path / "b.npz"
+    result = run_main("--headless", "--particles", "300", "--duration", "0.6", "--dump", str(dump))
+    assert result.returncode == 0, result.stderr
+    data = np.load(dump)
+    assert data["shapes"].shape[1] == 0
+    names = list(data["solids"])
+    floor = data["wall_forces"][-1, names.index("solid 1")]
+    assert floor[1] < 0.0  # the water has landed on the bucket's floor and pushes it down

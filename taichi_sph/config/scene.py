@@ -260,6 +260,12 @@ class Motion:
         r = np.asarray(x, np.float64) - pivot
         return pivot + np.stack([c * r[:, 0] - s * r[:, 1], s * r[:, 0] + c * r[:, 1]], 1) + offset
 
+    @property
+    def key_only(self):
+        """Whether only the window's tilt keys turn it (no key frames, rate or velocity): it
+        starts at rest in the scene's pose, which its limits always hold."""
+        return not self.keys and self.rate == 0.0 and self.velocity == (0.0, 0.0)
+
     def horizon(self):
         """The last time the prescribed motion changes."""
         last = self.keys[-1][0] if self.keys else 0.0
@@ -356,6 +362,13 @@ class Scene:
         )
         scene.validate(source)
         return scene
+
+    def without_key_motions(self):
+        """A copy in which the [[motion]] groups that only the window's tilt keys turn are
+        static solids: a run without a window has no keys, and a group that never moves still
+        costs the moving walls' passes (the headless bucket: 0.6 s of a warm start's set-up
+        and first step, 2 s of a cold one's)."""
+        return replace(self, motions=tuple(m for m in self.motions if not m.key_only))
 
     def with_params(self, **overrides):
         """A copy with parameters overridden (None values are ignored); the run checks them."""

@@ -68,3 +68,22 @@ def test_an_ellipse_that_meets_a_solid_is_refused_and_one_beside_it_is_not():
             "fluid": [{"centre": [0.05, 0.05], "radii": [0.02, 0.02]}],
         }
     )
+
+
+def test_a_run_without_a_window_keeps_only_the_motions_that_move_without_keys():
+    """The bucket's [[motion]] turns only with the window's tilt keys: a headless run makes its
+    solids static; the tip scene's key frames move it, so it keeps them, and so does a group
+    that turns at a rate."""
+    bucket, tip = Scene.load("bucket"), Scene.load("tip")
+    assert len(bucket.motions) == 1 and bucket.motions[0].key_only
+    still = bucket.without_key_motions()
+    assert still.motions == () and still.static_solids == bucket.solids
+    assert tip.without_key_motions().motions == tip.motions and not tip.motions[0].key_only
+    data = {
+        "domain": {"size": [1.0, 1.0]},
+        "fluid": [{"min": [0.3, 0.3], "max": [0.7, 0.5]}],
+        "solid": [{"min": [0.2, 0.1], "max": [0.8, 0.2]}],
+        "motion": [{"solids": [1], "pivot": [0.5, 0.15], "rate": 5.0, "stop": 1.0, "limits": [-10, 10]}],
+    }
+    assert Scene.from_dict(data).without_key_motions().motions != ()
+
