@@ -83,7 +83,8 @@ def test_a_run_without_a_window_keeps_only_the_motions_that_move_without_keys():
         "domain": {"size": [1.0, 1.0]},
         "fluid": [{"min": [0.3, 0.3], "max": [0.7, 0.5]}],
         "solid": [{"min": [0.2, 0.1], "max": [0.8, 0.2]}],
-        "motion": [{"solids": [1], "pivot": [0.5, 0.15], "rate": 5.0, "stop": 1.0, "limits": [-10, 10]}],
+        "motion": [
+            {"solids": [1], "pivot": [0.5, 0.15], "rate": 5.0, "stop": 1.0, "limits": [-10, 10]}
+        ],
     }
     assert Scene.from_dict(data).without_key_motions().motions != ()
-
