@@ -9,6 +9,7 @@ import numpy as np
 import taichi as ti
 
 from ..core.fields import Fields
+from ..core.host import load
 
 
 @ti.data_oriented
@@ -23,9 +24,9 @@ class WallGuard:
             self.box_max = fields.vector(2, ti.f32, self.count)
             self.hits = fields.scalar(ti.i32)
         self.has_solids = len(solids) > 0
-        if self.has_solids:
-            self.box_min.from_numpy(np.array([b.min for b in solids], dtype=np.float32))
-            self.box_max.from_numpy(np.array([b.max for b in solids], dtype=np.float32))
+        if self.has_solids:  # one launch for both (core/host.py)
+            load((self.box_min, np.array([b.min for b in solids], np.float32)),
+                 (self.box_max, np.array([b.max for b in solids], np.float32)))  # fmt: skip
         self.margin = 1e-6 * (domain[0] + domain[1])
 
     @ti.func

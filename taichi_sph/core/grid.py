@@ -16,9 +16,11 @@ of a shader invocation short after 65,535 iterations in all (../shared/notes/tai
 
 import math
 
+import numpy as np
 import taichi as ti
 
 from .fields import Fields
+from .host import load
 
 SCAN_BLOCK = 1024  # cells a thread prefix-sums in the parallel sort
 
@@ -47,6 +49,26 @@ class NeighbourGrid:
         """Integer cell coordinates of point x, clamped into the grid."""
         c = ti.cast(ti.floor((x - self.origin) / self.cell_size), ti.i32)
         return ti.Vector([ti.math.clamp(c[0], 0, self.nx - 1), ti.math.clamp(c[1], 0, self.ny - 1)])
+
+    def bin_fixed(self, x):
+        """Bin points that never move (x, (n, 2) NumPy, n <= capacity) on the host and return
+        their order: order[p] is the index point p belongs at, the same counting sort as `bin`
+        (stable within a cell). One launch (the cell starts' upload) instead of `bin`'s sort,
+        a read and an upload: 0.28 s of a cold start. A point within rounding of a cell's edge
+        may land in the cell beside the device's choice; it lies a cell width or more from every
+        point the device's query then misses, where every kernel is 0."""
+        x = np.asarray(x, np.float32).reshape(-1, 2)
+        c = np.floor(
+            (x - np.asarray(self.origin.to_numpy(), np.float32)) / np.float32(self.cell_size)
+        )
+        c = np.clip(c.astype(np.int64), 0, (self.nx - 1, self.ny - 1))
+        cell = c[:, 1] * self.nx + c[:, 0]
+        order = np.empty(len(x), np.int64)
+        order[np.argsort(cell, kind="stable")] = np.arange(len(x))
+        starts = np.zeros(self.nx * self.ny + 1, np.int32)
+        np.cumsum(np.bincount(cell, minlength=self.nx * self.ny), out=starts[1:])
+        load((self.cell_start, starts))
+        return order
 
     @ti.kernel
     def bin(self, x: ti.template(), n: ti.i32):

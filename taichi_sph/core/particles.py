@@ -171,11 +171,7 @@ class BoundaryParticles:
         x, m, solid = (a.copy() for a in (self.positions, self.masses, self.solids))
         ns = self.static_count
         if ns:
-            with Fields() as fields:
-                raw = fields.vector(2, ti.f32, ns)
-            load((raw, self.positions[:ns]))
-            grid.bin(raw, ns)
-            order = grid.destination.to_numpy()[:ns]
+            order = grid.bin_fixed(self.positions[:ns])
             x[order], m[order], solid[order] = (
                 a[:ns] for a in (self.positions, self.masses, self.solids)
             )

@@ -93,3 +93,25 @@ def test_a_list_too_short_counts_its_overflow_and_keeps_true_neighbours(ti_cpu):
     assert overflow[None] == (true_count - slots).sum()
     index = lists.index.to_numpy()
     assert all(within[i, index[i, : slots - 1]].all() for i in range(n))
+
+
+def test_binning_fixed_points_on_the_host_matches_the_device_sort(ti_cpu):
+    """`bin_fixed` (the static walls, binned once on the host) gives the order and the cell
+    starts of the device's counting sort, lattice points on the cells' edges included."""
+    ti = ti_cpu
+    from taichi_sph.core.grid import NeighbourGrid
+
+    h, extent, origin = 0.02, (0.6, 0.4), (-0.03, -0.03)
+    rng = np.random.default_rng(11)
+    lattice = np.stack(np.meshgrid(np.arange(-0.03, 0.57, 0.01), np.arange(-0.03, 0.37, 0.01)), -1)
+    x = np.concatenate([lattice.reshape(-1, 2), rng.uniform(origin, 0.55, size=(500, 2))])
+    x = x.astype(np.float32)
+    n = len(x)
+    device = NeighbourGrid(origin, extent, h, n)
+    raw = ti.Vector.field(2, ti.f32, shape=n)
+    raw.from_numpy(x)
+    device.bin(raw, n)
+    host = NeighbourGrid(origin, extent, h, n)
+    order = host.bin_fixed(x)
+    assert np.array_equal(order, device.destination.to_numpy())
+    assert np.array_equal(host.cell_start.to_numpy(), device.cell_start.to_numpy())
