@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from ..config.errors import SimulationDiverged
+from ..config.scene import Scene
 from ..io import export
 from ..io.recorder import FrameRecorder, advance_through, frame_times
 from ..io.render import Renderer
@@ -37,9 +38,9 @@ FRAMES = 6
 
 def run_setting(scene, overrides, width=180):
     """Frames at FRAMES evenly spaced times, the roundness at each, and how the run ended."""
-    sim = Simulation.from_scene(
-        scene, **{"pressure_solver": "wcsph", **overrides}
-    )  # the paper's method
+    # the paper's method; no window, so no tilt keys (Scene.without_key_motions)
+    still = Scene.load(scene).without_key_motions()
+    sim = Simulation.from_scene(still, **{"pressure_solver": "wcsph", **overrides})
     w, h = sim.scene.render_size
     recorder = FrameRecorder(sim, Renderer(sim, (width, int(width * h / w))))
     shape, note = [], "held"
