@@ -72,7 +72,10 @@ class NeighbourGrid:
 
     @ti.kernel
     def bin(self, x: ti.template(), n: ti.i32):
-        """Counting sort of x[0:n]: afterwards particle p belongs at index destination[p]."""
+        """Counting sort of x[0:n]: afterwards particle p belongs at index destination[p]. `place`
+        on its own, launched from Python: the steps call `place` inside their kernels and the
+        static walls are binned by `bin_fixed`, so this is the tests' entry to the device sort
+        (tests/core/test_grid.py holds `bin_fixed` to it)."""
         self.place(x, n)
 
     @ti.func
