@@ -33,6 +33,9 @@ from ..simulation.pouring import shape_distance
 FRAME = 1.0 / 30.0  # simulated seconds a frame covers, as the window's at real time
 STIR_RADIUS = 0.08  # of the domain's shorter side: the circle a stirring drag goes round
 STIR_TURNS = 1.0  # a second
+# Places a box drop tries, as a user would, where water thrown up (a drop, the stream's splash)
+# is in the way of the first (Simulation.drop_box's NoRoom: a box never lands on water)
+BOX_TRIES = 5
 
 
 class Stir:
@@ -212,7 +215,10 @@ def _act(controller, rng, before, now, counts, hand):
         counts["tunes"] += 1
     if due(5.0, 1.0):  # a box where it fits (the window keeps three), from above left
         bodies = len(controller.sim.bodies())
-        controller.press("b", cursor=(rng.uniform(0.1, 0.3), rng.uniform(0.75, 0.9)))  # off the jet
+        for _ in range(BOX_TRIES):  # off the jet
+            controller.press("b", cursor=(rng.uniform(0.1, 0.4), rng.uniform(0.6, 0.9)))
+            if len(controller.sim.bodies()) > bodies:
+                break
         counts["boxes"] += len(controller.sim.bodies()) - bodies
     if due(6.0, 0.75) or due(6.0, 2.25):  # a drain on at a random particle, off 1.5 s later
         point = _random_particle(controller, rng)

@@ -56,8 +56,13 @@ def free_surface(sim):
     return np.median(tops) + 0.5 * sim.spacing
 
 
-# (solver, its parameters): DFSPH as it comes, with the lagged wall push (the float scene's), WCSPH
-ARCHIMEDES = {"dfsph": ("dfsph", {}), "dfsph, lagged walls": ("dfsph", {"wall_pressure_lag": 0.2}),
+# (solver, its parameters): DFSPH as it comes, with the lagged wall push (the float scene's), WCSPH.
+# DFSPH with the whole mirror in the solve rocks the heavy box on its film (docs/bodies.md): at
+# its default step it diverged on one machine's rounding (stop 36, AMD EPYC: the density solve
+# at 1.9 % compression after 100 iterations at 1.41 s; with 300 iterations, a NaN at 0.90 s),
+# so that case runs at 0.8 of the step, as the error's remedy says (docs/limits.md)
+ARCHIMEDES = {"dfsph": ("dfsph", {"time_step_factor": 0.8}),
+              "dfsph, lagged walls": ("dfsph", {"wall_pressure_lag": 0.2}),
               "wcsph": ("wcsph", {})}  # fmt: skip
 
 
