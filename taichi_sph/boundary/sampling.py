@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..config.scene import Body, Box, Disc
-from ..core.lattices import lattice
+from ..core.lattices import continued, fill, lattice, nominal_steps
 
 
 def wall_band(spacing, support_radius):
@@ -102,15 +102,49 @@ def _box_shape(box):
     return (0, centre, tuple(0.5 * (b - a) for a, b in zip(box.min, box.max)))
 
 
-def sample_boundaries(scene, spacing, support_radius, spares=0):
+def _water_against(scene, spacing, packing):
+    """For each of the domain's walls (DOMAIN_WALLS' order), the start lattice (origin,
+    steps) of the first block of water that rests against it, or None."""
+    w, h = scene.domain
+    tol = 1e-6 * spacing
+    against = [None] * len(DOMAIN_WALLS)
+    for block, _ in scene.fluid:
+        if not isinstance(block, Box):
+            continue
+        lo, hi = block.lattice_box(nominal_steps(spacing, packing))
+        steps = fill(lo, hi, spacing, packing)[1]
+        touches = (lo[1] <= tol, lo[0] <= tol, hi[0] >= w - tol, hi[1] >= h - tol)
+        for wall, touching in enumerate(touches):
+            if touching and against[wall] is None:
+                against[wall] = (lo, steps)
+    return against
+
+
+def _band(lo, hi, start_lattice, spacing, packing):
+    """(positions, volumes) of one wall's band, the box [lo, hi]: where water starts against
+    the wall, its start lattice carried on through the band (frozen fluid), else the square
+    lattice of the spacing. A hexagonal lattice's odd rows end a whole pitch from a side wall:
+    against a square band the first column started 13 % below rest density (measured, the
+    1.5 m dam break; it threw the column off the wall at 5 m/s within 0.03 s) and a tank's
+    pressure next to the walls was off by up to 26 % (docs/walls.md)."""
+    if start_lattice is None:
+        x, steps = lattice(lo, hi, spacing)
+    else:
+        origin, steps = start_lattice
+        x = continued(origin, steps, packing, lo, hi)
+    return x, np.full(len(x), steps[0] * steps[1])
+
+
+def sample_boundaries(scene, spacing, support_radius, spares=0, packing="square"):
     """The boundary particles of the scene's domain walls, solids and bodies, and of `spares`
     spare boxes after them (Boundaries). Of the domain's band, the corners go with the side
-    walls, which then take all of the water's horizontal push."""
+    walls, which then take all of the water's horizontal push; where water starts against a
+    wall, its band continues the water's start lattice (`packing`: `_band`)."""
     parts, volumes, solid = [], [], []
 
-    def add(x, steps, index):
+    def add(x, steps, index, volume=None):
         parts.append(x)
-        volumes.append(np.full(len(x), steps[0] * steps[1]))
+        volumes.append(np.full(len(x), steps[0] * steps[1]) if volume is None else volume)
         solid.append(np.broadcast_to(index, len(x)).astype(np.int32))
         return len(x)
 
@@ -118,14 +152,16 @@ def sample_boundaries(scene, spacing, support_radius, spares=0):
         band = wall_band(spacing, support_radius)
         w, h = scene.domain
         floor, left, right, ceiling = range(len(DOMAIN_WALLS))
+        against = _water_against(scene, spacing, packing)
         for (lo, hi), index in (
             (((-band, -band), (w + band, 0.0)), floor),
             (((-band, h), (w + band, h + band)), ceiling),
             (((-band, 0.0), (0.0, h)), left),
             (((w, 0.0), (w + band, h)), right),
         ):
-            x, steps = lattice(lo, hi, spacing)
-            add(x, steps, np.where(x[:, 0] < 0.0, left, np.where(x[:, 0] > w, right, index)))
+            x, volume = _band(lo, hi, against[index], spacing, packing)
+            index = np.where(x[:, 0] < 0.0, left, np.where(x[:, 0] > w, right, index))
+            add(x, None, index, volume)
     first_solid = len(DOMAIN_WALLS) if scene.walls else 0
     moving = {k for m in scene.motions for k in m.solids}
     for k, box in enumerate(scene.solids):

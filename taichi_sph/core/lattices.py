@@ -31,6 +31,7 @@ def hexagonal_lattice(lo, hi, spacing):
         max(1, int(round((hi[1] - lo[1]) / (pitch * math.sqrt(0.75))))),
     ]
     sx, sy = (hi[0] - lo[0]) / counts[0], (hi[1] - lo[1]) / counts[1]
+    # rows j from lo: x = lo + (k + 1/2 + (j mod 2) / 2) sx, y = lo + (j + 1/2) sy (`continued`)
     rows = [
         np.stack(
             [
@@ -42,6 +43,31 @@ def hexagonal_lattice(lo, hi, spacing):
         for j in range(counts[1])
     ]
     return np.concatenate(rows), (sx, sy)
+
+
+def continued(origin, steps, packing, lo, hi):
+    """The nodes of the lattice that `fill` lays from `origin` with `steps` (a block's), carried
+    on past the block into the box [lo, hi] (bounds included): rows j at origin + (j + 1/2)
+    row, nodes at origin + (k + 1/2) pitch, the hexagonal lattice's odd rows shifted by half a
+    pitch (a jittered lattice's nodes are its square lattice's). The frozen fluid that
+    continues the water's start lattice into a wall (boundary/sampling.py)."""
+    pitch, row = steps
+    eps = 1e-9 * (abs(lo[0]) + abs(hi[0]) + abs(lo[1]) + abs(hi[1]) + 1.0)
+    k, j = np.meshgrid(
+        np.arange(
+            math.floor((lo[0] - origin[0]) / pitch) - 2, math.ceil((hi[0] - origin[0]) / pitch) + 2
+        ),
+        np.arange(
+            math.floor((lo[1] - origin[1]) / row) - 1, math.ceil((hi[1] - origin[1]) / row) + 1
+        ),
+    )
+    shift = 0.5 * (j % 2) if packing == "hexagonal" else 0.0
+    x = np.stack(
+        [(origin[0] + (k + 0.5 + shift) * pitch).ravel(), (origin[1] + (j + 0.5) * row).ravel()],
+        axis=1,
+    )
+    inside = np.all((x >= np.asarray(lo) - eps) & (x <= np.asarray(hi) + eps), axis=1)
+    return x[inside]
 
 
 JITTER = 0.15  # of a spacing, the largest move of a jittered lattice's particles in each axis

@@ -36,9 +36,12 @@ Departures from SPlisHSPlasH, each measured on a 0.2 m tank at rest at a 1 cm sp
 - Hydrostatic start: the first step warm-starts from p~ = g d at depth d (`start`).
 - Chebyshev acceleration of the density solve's sweeps (CHEBYSHEV_RHO; docs/dfsph.md has
   the figures): 35-40 % fewer iterations at rest and in the dam break, the tanks as still.
-- A wave limit on the step, dt <= 0.8 spacing / sqrt(max p~) (max p~ = g H at rest): the
+- A wave limit on the step, dt <= 0.5 spacing / sqrt(max p~) (max p~ = g H at rest): the
   pressure forces' dependence on the positions is explicit in time; at the body-force step
-  (dt sqrt(g / spacing) = 0.25) the tank diverged even with fully converged solves.
+  (dt sqrt(g / spacing) = 0.25) the tank diverged even with fully converged solves. 0.8 held
+  while the walls' band left the first column by a side wall 13 % light (a soft layer); with
+  the band continuing the water's lattice (boundary/sampling.py) the tanks 32 and 40 spacings
+  deep rang at 0.8 (2.6 and 6.5 m/s) and sit still at 0.5 (0.02 and 0.01 m/s; docs/walls.md).
 - A solve that ends above ten tolerances and above 1 % average compression stops the run
   (`SimulationDiverged`, quantity "solve"): an unfinished solve at a tight tolerance is no
   blow-up, a percent of compression is.
@@ -95,7 +98,7 @@ WARM_START = 0.5
 # against 0.014 (docs/dfsph.md).
 CHEBYSHEV_RHO = 0.8
 WARM_CLAMP_V = 0.5  # m^2/s: SPlisHSPlasH's bound on the stored divergence warm start
-WAVE_CFL = 0.8  # dt <= WAVE_CFL spacing / sqrt(max p~)
+WAVE_CFL = 0.5  # dt <= WAVE_CFL spacing / sqrt(max p~) (the module's docstring)
 # A solve that ends above this many tolerances, and above FAILED_ERROR, stops the run: an unfinished
 # solve at a tight tolerance is no blow-up, a percent of compression is.
 FAILED_FACTOR = 10.0
@@ -353,7 +356,7 @@ class TimeStepDFSPH(PressureSolver):
     @ti.pyfunc
     def time_step_limit(self, smoothing_length, max_speed, max_acceleration):
         """CFL: dt <= cfl_number spacing / v_max (SPlisHSPlasH: 0.4 cflFactor 2r / v_max), and
-        the wave limit dt <= 0.8 spacing / sqrt(max p~) of the last step (the module's
+        the wave limit dt <= 0.5 spacing / sqrt(max p~) of the last step (the module's
         docstring)."""
         # the spacing inline, a compile-time constant: held in a local it is an f32 variable,
         # which rounds the step differently (measured: the bucket's states drifted)

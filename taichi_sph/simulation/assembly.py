@@ -29,7 +29,7 @@ LIST_ROOM = 2.0
 def build_context(scene, params, layout):
     """The particle sets, grids, lists and wall guard of `layout`: what every pass shares."""
     spacing, support = layout.spacing, layout.support_radius
-    walls = sample_boundaries(scene, spacing, support, params["spare_boxes"])
+    walls = sample_boundaries(scene, spacing, support, params["spare_boxes"], params["packing"])
     band = wall_band(spacing, support) if scene.walls else 0.0
     w, h = scene.domain
     # the lists' skin suits the solver the scene is built with (a live switch keeps it)

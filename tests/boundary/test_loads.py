@@ -22,14 +22,17 @@ def tank(solver, **params):
 
 
 # (solver, parameters, the most RMS of the time-averaged pressure error and of the
-# instantaneous, the most |mean error| of the floor rows), each with its measured figures
+# instantaneous, the most |mean error| of the floor rows, the worst particle's), each with its
+# measured figures over this test's 0.3 s at the step and 0.9 of it (stop 36: the walls' band
+# continuing the water's start lattice; before it 2.7-2.8 %, 2.8 %, -0.8 % and -26 % for DFSPH,
+# 2.5 %, 12.3 %, +0.3 % and -19 % for WCSPH)
 CASES = {
-    # 2.7-2.8 %, 2.8 %, -0.5 to -0.8 % (with Taichi's advanced optimisations off, as here; the
-    # same tank advanced in frames of 0.02 s with them on boiled at 0.5-0.75 m/s: docs/walls.md)
-    "dfsph": ("dfsph", {}, 0.04, 0.045, 0.03),
-    # SPlisHSPlasH's wall term: 15 %, 15 %, +21 % (docs/walls.md), so no pressure limits
-    "dfsph, factor-1 walls": ("dfsph", {"wall_pressure_factor": 1.0}, None, None, None),
-    "wcsph": ("wcsph", {}, 0.04, 0.15, 0.03),  # 2.5 %, 12.3 %, +0.2 %
+    # 0.41-0.53 %, 0.8-1.2 %, 0.0-0.4 %, 1.9-4.0 % (0.5 s: 0.38-0.53 %), either build
+    "dfsph": ("dfsph", {}, 0.012, 0.025, 0.01, 0.06),
+    # SPlisHSPlasH's wall term: 17 %, 18 %, +23 %, 174 % (docs/walls.md), so no pressure limits
+    "dfsph, factor-1 walls": ("dfsph", {"wall_pressure_factor": 1.0}, None, None, None, None),
+    # 0.63-0.92 %, 8.3-8.5 % (the tank still ringing from its start), 0.2-0.5 %, 1.8-1.9 %
+    "wcsph": ("wcsph", {}, 0.012, 0.11, 0.01, 0.06),
 }
 
 
@@ -59,13 +62,16 @@ def settled(request):
 
 
 def test_the_floor_carries_the_weight_of_the_water(settled):
-    """Vertical force on the floor = rho0 g times the water's area, within 1 % (measured
-    -0.03 % DFSPH, -0.1 % with factor-2 walls, -0.7 % WCSPH; docs/walls.md): the particles
-    weigh what the water does."""
-    _, sim, forces, _, _ = settled
+    """Vertical force on the floor = rho0 g times the water's area, within 1 % (docs/walls.md):
+    the particles weigh what the water does, and the walls together carry all of it.
+    SPlisHSPlasH's factor-1 walls let the side walls pull the water down (9.5 N/m each with
+    the band that continues the water's lattice, stop 36): its floor carries 2.4 % more."""
+    (_, params, *_), sim, forces, _, _ = settled
     weight = RHO0 * G * WIDTH * DEPTH
     assert sim.particle_count * sim.mass == pytest.approx(RHO0 * WIDTH * DEPTH, rel=1e-6)
-    assert -forces["floor"][1] == pytest.approx(weight, rel=0.01)
+    floor_share = 0.03 if params.get("wall_pressure_factor") == 1.0 else 0.01
+    assert -forces["floor"][1] == pytest.approx(weight, rel=floor_share)
+    assert -sum(f[1] for f in forces.values()) == pytest.approx(weight, rel=0.01)
     assert abs(forces["floor"][0]) < 0.01 * weight and forces["ceiling"] == pytest.approx((0, 0))
 
 
@@ -81,12 +87,14 @@ def test_the_pressure_is_hydrostatic_up_to_the_walls(settled):
     """Time-averaged pressure against rho0 g (H - y) over every particle deeper than 3
     spacings, walls and corners included, and the floor rows' mean error (CASES has the
     measured figures)."""
-    (*_, most_rms, most_instantaneous, most_floor), _, _, errors, instantaneous = settled
+    (*_, most_rms, most_instantaneous, most_floor, most_worst), _, _, errors, instantaneous = (
+        settled
+    )
     if most_rms is None:
-        pytest.skip("factor-1 walls: the floor rows' pressure is 21 % high (docs/walls.md)")
+        pytest.skip("factor-1 walls: the floor rows' pressure is 23 % high (docs/walls.md)")
     assert errors["rms"] < most_rms and instantaneous < most_instantaneous
-    assert abs(errors["floor_mean"]) < most_floor
-    assert errors["sides_rms"] < 0.12
+    assert abs(errors["floor_mean"]) < most_floor and abs(errors["worst"]) < most_worst
+    assert errors["sides_rms"] < 0.012
 
 
 def test_the_forces_are_named_in_scene_order():
