@@ -57,11 +57,11 @@ def free_surface(sim):
 
 
 # (solver, its parameters): DFSPH as it comes, with the lagged wall push (the float scene's), WCSPH.
-# DFSPH with the whole mirror in the solve rocks the heavy box on its film (docs/bodies.md): at
-# its default step it diverged on one machine's rounding (stop 36, AMD EPYC: the density solve
-# at 1.9 % compression after 100 iterations at 1.41 s; with 300 iterations, a NaN at 0.90 s),
-# so that case runs at 0.8 of the step, as the error's remedy says (docs/limits.md)
-ARCHIMEDES = {"dfsph": ("dfsph", {"time_step_factor": 0.8}),
+# DFSPH with the whole mirror in the solve rocks the heavy box on its film (docs/bodies.md): with
+# the square wall band it diverged at 1.41 s on one machine's rounding (stop 36, docs/limits.md);
+# with the band continuing the water's lattice it holds at the step and 0.9 of it (20-22 mm,
+# 0.024-0.040 m/s)
+ARCHIMEDES = {"dfsph": ("dfsph", {}),
               "dfsph, lagged walls": ("dfsph", {"wall_pressure_lag": 0.2}),
               "wcsph": ("wcsph", {})}  # fmt: skip
 
