@@ -121,18 +121,16 @@ def _water_against(scene, spacing, packing):
 
 
 def _band(lo, hi, start_lattice, spacing, packing):
-    """(positions, volumes) of one wall's band, the box [lo, hi]: where water starts against
+    """(positions, steps) of one wall's band, the box [lo, hi]: where water starts against
     the wall, its start lattice carried on through the band (frozen fluid), else the square
     lattice of the spacing. A hexagonal lattice's odd rows end a whole pitch from a side wall:
     against a square band the first column started 13 % below rest density (measured, the
     1.5 m dam break; it threw the column off the wall at 5 m/s within 0.03 s) and a tank's
     pressure next to the walls was off by up to 26 % (docs/walls.md)."""
     if start_lattice is None:
-        x, steps = lattice(lo, hi, spacing)
-    else:
-        origin, steps = start_lattice
-        x = continued(origin, steps, packing, lo, hi)
-    return x, np.full(len(x), steps[0] * steps[1])
+        return lattice(lo, hi, spacing)
+    origin, steps = start_lattice
+    return continued(origin, steps, packing, lo, hi), steps
 
 
 def sample_boundaries(scene, spacing, support_radius, spares=0, packing="square"):
@@ -142,9 +140,9 @@ def sample_boundaries(scene, spacing, support_radius, spares=0, packing="square"
     wall, its band continues the water's start lattice (`packing`: `_band`)."""
     parts, volumes, solid = [], [], []
 
-    def add(x, steps, index, volume=None):
+    def add(x, steps, index):
         parts.append(x)
-        volumes.append(np.full(len(x), steps[0] * steps[1]) if volume is None else volume)
+        volumes.append(np.full(len(x), steps[0] * steps[1]))
         solid.append(np.broadcast_to(index, len(x)).astype(np.int32))
         return len(x)
 
@@ -159,9 +157,8 @@ def sample_boundaries(scene, spacing, support_radius, spares=0, packing="square"
             (((-band, 0.0), (0.0, h)), left),
             (((w, 0.0), (w + band, h)), right),
         ):
-            x, volume = _band(lo, hi, against[index], spacing, packing)
-            index = np.where(x[:, 0] < 0.0, left, np.where(x[:, 0] > w, right, index))
-            add(x, None, index, volume)
+            x, steps = _band(lo, hi, against[index], spacing, packing)
+            add(x, steps, np.where(x[:, 0] < 0.0, left, np.where(x[:, 0] > w, right, index)))
     first_solid = len(DOMAIN_WALLS) if scene.walls else 0
     moving = {k for m in scene.motions for k in m.solids}
     for k, box in enumerate(scene.solids):
