@@ -22,17 +22,17 @@ def tank(solver, **params):
 
 
 # (solver, parameters, the most RMS of the time-averaged pressure error and of the
-# instantaneous, the most |mean error| of the floor rows, the worst particle's), each with its
-# measured figures over this test's 0.3 s at the step and 0.9 of it (stop 36: the walls' band
-# continuing the water's start lattice; before it 2.7-2.8 %, 2.8 %, -0.8 % and -26 % for DFSPH,
-# 2.5 %, 12.3 %, +0.3 % and -19 % for WCSPH)
+# instantaneous, the most |mean error| of the floor rows, the worst particle's), over this
+# test's 0.3 s; the bounds hold the figures measured at 0.9, 1 and 1.1 of the step (stop 36: the
+# walls' band continuing the water's start lattice; before it DFSPH read 2.7-2.8 %, 2.8 %,
+# -0.8 % and -26 %, WCSPH 2.5 %, 12.3 %, +0.3 % and -19 %: the 0.5 s figures in docs/walls.md)
 CASES = {
-    # 0.41-0.53 %, 0.8-1.2 %, 0.0-0.4 %, 1.9-4.0 % (0.5 s: 0.38-0.53 %), either build
-    "dfsph": ("dfsph", {}, 0.012, 0.025, 0.01, 0.06),
+    # 0.41-0.53 %, 0.7-1.2 %, 0.2-0.4 %, 2.0-5.2 %
+    "dfsph": ("dfsph", {}, 0.015, 0.025, 0.02, 0.08),
     # SPlisHSPlasH's wall term: 17 %, 18 %, +23 %, 174 % (docs/walls.md), so no pressure limits
     "dfsph, factor-1 walls": ("dfsph", {"wall_pressure_factor": 1.0}, None, None, None, None),
-    # 0.63-0.92 %, 8.3-8.5 % (the tank still ringing from its start), 0.2-0.5 %, 1.8-1.9 %
-    "wcsph": ("wcsph", {}, 0.012, 0.11, 0.01, 0.06),
+    # 0.63-0.92 %, 8.8-9.3 % (the tank still ringing from its start), 0.1-1.1 %, 2.0-2.2 %
+    "wcsph": ("wcsph", {}, 0.015, 0.12, 0.02, 0.08),
 }
 
 
@@ -94,7 +94,7 @@ def test_the_pressure_is_hydrostatic_up_to_the_walls(settled):
         pytest.skip("factor-1 walls: the floor rows' pressure is 23 % high (docs/walls.md)")
     assert errors["rms"] < most_rms and instantaneous < most_instantaneous
     assert abs(errors["floor_mean"]) < most_floor and abs(errors["worst"]) < most_worst
-    assert errors["sides_rms"] < 0.012
+    assert errors["sides_rms"] < 0.02  # 0.3-1.1 % (12 % allowed before)
 
 
 def test_the_forces_are_named_in_scene_order():
