@@ -93,10 +93,12 @@ RELAXATION = 0.7
 # but jitters at 6.3 mm (0.09-0.11 m/s); with the whole mirror in the solve 0.75 rang (1.6 m/s)
 WARM_START = 0.5
 # The spectral radius the Chebyshev acceleration of the density solve assumes (Golub & Varga
-# 1961; Wang 2015 for projective dynamics). Measured at rest: 0.8 takes 35-40 % fewer
-# iterations with the tanks as still; 0.9 halves them but the 6.3 mm tank moved at 0.048 m/s
-# against 0.014 (docs/dfsph.md).
-CHEBYSHEV_RHO = 0.8
+# 1961; Wang 2015 for projective dynamics). Measured at rest: 0.8 took 35-40 % fewer
+# iterations with the tanks as still; 0.9, with the square wall band, moved the 6.3 mm tank at
+# 0.048 m/s; with the band continuing the water's lattice 0.9 takes 25-28 % fewer than 0.8, the
+# tanks at 0.014-0.028 m/s; 0.95 a further 25 % but a free Akinci drop's spin 1.4e-2 and the
+# tanks' instantaneous pressure error 2.2 % against 1.2 (docs/dfsph.md)
+CHEBYSHEV_RHO = 0.9
 WARM_CLAMP_V = 0.5  # m^2/s: SPlisHSPlasH's bound on the stored divergence warm start
 WAVE_CFL = 0.5  # dt <= WAVE_CFL spacing / sqrt(max p~) (the module's docstring)
 # A solve that ends above this many tolerances, and above FAILED_ERROR, stops the run: an unfinished

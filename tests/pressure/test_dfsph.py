@@ -112,15 +112,18 @@ def at_rest(sim):
 
 
 def test_the_lagged_wall_push_lets_a_stronger_warm_start_hold_at_rest(ti_cpu):
-    """With the lag, the 20-spacing tank at rest takes about half the iterations a step from
-    0.85 of the last step's p~ as from 0.5 (measured 11.5-11.6 against 27.5) and still sits
-    still (0.019-0.042 m/s; from 0.85 without the lag it rings: docs/dfsph.md)."""
-    counts = {}
-    for warm in (0.5, 0.85):
-        sim = tank(wall_pressure_lag=0.2, warm_start=warm)
-        counts[warm], _, fastest = at_rest(sim)
-        assert fastest < 0.06 and sim.guard_hits == 0
-    assert counts[0.85] < 0.6 * counts[0.5]
+    """With the lag, the 20-spacing tank at rest takes fewer iterations a step from 0.85 of the
+    last step's p~ than from 0.5 (measured 7.5 against 12.4) and stays nearly still (0.070
+    m/s, stop 36, Chebyshev's 0.9), where from 0.85 without the lag it rings (0.18 m/s:
+    docs/dfsph.md)."""
+    counts, fastest = {}, {}
+    for lag, warm in ((0.2, 0.5), (0.2, 0.85), (0.0, 0.85)):
+        sim = tank(wall_pressure_lag=lag, warm_start=warm)
+        counts[lag, warm], _, fastest[lag, warm] = at_rest(sim)
+        assert sim.guard_hits == 0
+    assert fastest[0.2, 0.5] < 0.06 and fastest[0.2, 0.85] < 0.09
+    assert fastest[0.2, 0.85] < 0.6 * fastest[0.0, 0.85]
+    assert counts[0.2, 0.85] < 0.7 * counts[0.2, 0.5]
 
 
 def test_an_iteration_target_and_the_lagged_push_hold_water_at_rest_in_few_iterations(ti_cpu):
