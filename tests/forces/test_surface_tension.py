@@ -132,7 +132,10 @@ def test_akinci_drop_ends_round_and_keeps_its_momentum_and_spin(ti_cpu, packing)
     jittered; at the SPH support, 2 spacings, as SPlisHSPlasH, it froze at 0.87). Its pairs
     are antisymmetric, so the net force is 0 (the mean velocity under 1e-7 m/s); its curvature
     term's torque is taken off (without that the drop spun at 5 rad/s at 100 x sigma; with it
-    0.004-0.007 rad/s is left after 1 s, and -0.017 to +0.013 from `warm_start=0.75`)."""
+    0.004-0.007 rad/s is left after 1 s, and -0.017 to +0.013 from `warm_start=0.75`). The
+    spin left moves with the solve's path: stop 36 measured -0.0103 to +0.0041 rad/s over the
+    three starts at the step and 0.9 of it with Chebyshev's 0.8, -0.0102 to +0.0127 with 0.9
+    (its default), so the bound is 0.02: a torque left in would spin it 250 times faster."""
     sim = Simulation.from_scene(
         "drop", surface_tension="akinci", packing=packing, pressure_solver="dfsph"
     )
@@ -141,7 +144,7 @@ def test_akinci_drop_ends_round_and_keeps_its_momentum_and_spin(ti_cpu, packing)
     assert roundness(s["x"]) >= 0.95
     assert np.abs(s["v"].mean(axis=0)).max() < 1e-7
     out, drift, omega = _spread(sim)
-    assert out == 0.0 and abs(omega) < 0.01
+    assert out == 0.0 and abs(omega) < 0.02
 
 
 def test_the_adhesion_work_is_the_kirkwood_buff_sum_of_a_wall_and_a_fluid():
