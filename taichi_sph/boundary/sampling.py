@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..config.scene import Body, Box, Disc
-from ..core.lattices import continued, fill, lattice, nominal_steps
+from ..core.lattices import continued, fill_steps, lattice, nominal_steps
 
 
 def wall_band(spacing, support_radius):
@@ -112,7 +112,7 @@ def _water_against(scene, spacing, packing):
         if not isinstance(block, Box):
             continue
         lo, hi = block.lattice_box(nominal_steps(spacing, packing))
-        steps = fill(lo, hi, spacing, packing)[1]
+        steps = fill_steps(lo, hi, spacing, packing)
         touches = (lo[1] <= tol, lo[0] <= tol, hi[0] >= w - tol, hi[1] >= h - tol)
         for wall, touching in enumerate(touches):
             if touching and against[wall] is None:

@@ -8,12 +8,18 @@ import numpy as np
 HEX_PITCH = math.sqrt(2.0 / math.sqrt(3.0))  # hexagonal pitch with one particle per spacing^2
 
 
+def _fit(lo, hi, nominal):
+    """(counts, steps) of a lattice of `nominal` (pitch, row) steps stretched to fit [lo, hi]:
+    the nearest whole number of steps along each axis, at least one."""
+    counts = tuple(max(1, int(round((hi[k] - lo[k]) / nominal[k]))) for k in (0, 1))
+    return counts, tuple((hi[k] - lo[k]) / counts[k] for k in (0, 1))
+
+
 def lattice(lo, hi, spacing):
     """Cell-centred square lattice filling [lo, hi] with a spacing close to `spacing`.
 
     Returns positions (n, 2) and the (sx, sy) spacing actually used."""
-    counts = [max(1, int(round((hi[k] - lo[k]) / spacing))) for k in (0, 1)]
-    steps = [(hi[k] - lo[k]) / counts[k] for k in (0, 1)]
+    counts, steps = _fit(lo, hi, (spacing, spacing))
     xs = lo[0] + (np.arange(counts[0]) + 0.5) * steps[0]
     ys = lo[1] + (np.arange(counts[1]) + 0.5) * steps[1]
     gx, gy = np.meshgrid(xs, ys)
@@ -25,12 +31,7 @@ def hexagonal_lattice(lo, hi, spacing):
     pitch apart, odd rows shifted by half a pitch and one particle shorter.
 
     Returns positions (n, 2) and the (pitch, row) steps actually used (stretched to fit)."""
-    pitch = spacing * HEX_PITCH
-    counts = [
-        max(1, int(round((hi[0] - lo[0]) / pitch))),
-        max(1, int(round((hi[1] - lo[1]) / (pitch * math.sqrt(0.75))))),
-    ]
-    sx, sy = (hi[0] - lo[0]) / counts[0], (hi[1] - lo[1]) / counts[1]
+    counts, (sx, sy) = _fit(lo, hi, nominal_steps(spacing, "hexagonal"))
     # rows j from lo: x = lo + (k + 1/2 + (j mod 2) / 2) sx, y = lo + (j + 1/2) sy (`continued`)
     rows = [
         np.stack(
@@ -85,6 +86,11 @@ def fill(lo, hi, spacing, packing):
         rng = np.random.default_rng(2007)
         x = x + rng.uniform(-JITTER, JITTER, size=x.shape) * np.asarray(steps)
     return x, steps
+
+
+def fill_steps(lo, hi, spacing, packing):
+    """The steps `fill` lays the box [lo, hi] with, without laying it."""
+    return _fit(lo, hi, nominal_steps(spacing, packing))[1]
 
 
 def nominal_steps(spacing, packing):
