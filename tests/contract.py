@@ -14,8 +14,11 @@ from taichi_sph.tools.metrics import hydrostatic_error
 TANK = {
     "domain": {"size": [0.4, 0.3], "walls": True},
     "fluid": [{"min": [0.0, 0.0], "max": [0.4, 0.2]}],
-    "params": {"particles": 800, "surface_tension": "none", "sound_speed": 20.0},
-}
+    # gravity loaded over 0.25 s (Adami et al. 2012's tank): at once, WCSPH's uncompressed start
+    # rings for seconds (24 % here over 0.5-1 s)
+    "params": {"particles": 800, "surface_tension": "none", "sound_speed": 20.0,
+               "gravity_ramp": 0.25},
+}  # fmt: skip
 FREE_DROP = {
     "domain": {"size": [0.1, 0.1], "walls": False},
     "fluid": [{"min": [0.04, 0.04], "max": [0.06, 0.06], "velocity": [0.1, -0.05]}],

@@ -108,7 +108,6 @@ class MovingWalls:
             self.start, self.stop = scalar(), scalar()
             self.keys = fields.vector(4, ti.f32, (gc, MOST_KEYS))
             self.key_count = fields.scalar(ti.i32, gc)
-            self.time0 = fields.scalar(ti.f32)  # the batch's start, s
             self.max_speed = fields.scalar(ti.f32)  # the fastest wall particle's last step
             self.still_steps = fields.scalar(ti.i32)  # since a group last moved
             self.speed_bound = fields.scalar(ti.f32)  # the motions' fastest, ahead of time
@@ -198,7 +197,6 @@ class MovingWalls:
                 w[self.velocity, k] = g.velocity
                 w[self.active, k] = int(not g.spare)
             w[self.context.boundary.in_use] = min(spares, default=self.context.boundary.count)
-            w[self.time0] = 0.0
             w[self.speed_bound] = self._speed_bound([0.0] * len(self.groups))
         self._start()
 
@@ -324,9 +322,9 @@ class MovingWalls:
         return dt
 
     @ti.func
-    def after_step(self, live, dt, elapsed, solver: ti.template(), forces: ti.template()):
-        """Steps 1-5 of the module's docstring, after a step of dt ending at elapsed + dt
-        since the batch's start (live = 0: the batch is over, nothing moves)."""
+    def after_step(self, live, dt, time, solver: ti.template(), forces: ti.template()):
+        """Steps 1-5 of the module's docstring, after a step of dt from the run's time `time`
+        (live = 0: the batch is over, nothing moves)."""
         for _ in range(ti.select(live > 0, 1, 0)):  # a loop of one: at the top level, serial
             for k in range(self.angle.shape[0]):
                 self.force[k], self.torque[k] = ti.Vector([0.0, 0.0]), 0.0
@@ -335,7 +333,7 @@ class MovingWalls:
         if ti.static(len(self.body_groups) > 0):
             self._loads(live, dt, solver, forces)
         if live > 0:
-            self._move_groups(dt, self.time0[None] + elapsed + dt)
+            self._move_groups(dt, time + dt)
         for _ in range(ti.select(live > 0, 1, 0)):
             self._place_shapes()
             self.max_speed[None] = 0.0

@@ -76,6 +76,15 @@ CORE = {
         "gravitational acceleration, pointing down the y axis",
         tune=("plus", 1.0),
     ),
+    "gravity_ramp": Param(
+        float,
+        0.0,
+        0.0,
+        1e3,
+        "s",
+        "gravity rises smoothly from 0 to its value over this time from the start, so that water "
+        "laid out at rest settles without ringing (Adami et al. 2012); 0 = all at once",
+    ),
     "time_step": Param(float, 0.0, 0.0, 1.0, "s", "fixed time step; 0 = adaptive"),
     "time_step_factor": Param(
         float,

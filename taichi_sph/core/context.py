@@ -48,7 +48,9 @@ class Context:
         # 0-D fields rather than literals: gravity changes live, and a literal rest density
         # rounds the density ratio differently (fast math), which a square drop's shape
         # after 0.5 s is sensitive to (measured: roundness 0.74 instead of 0.76)
-        self.physics = Coefficients("gravity", "rest_density")
+        # gravity is what the passes read; full_gravity the parameter's, which gravity reaches
+        # at gravity_ramp (s) from the start (`ramp_gravity`)
+        self.physics = Coefficients("gravity", "rest_density", "full_gravity", "gravity_ramp")
 
     @property
     def has_moving(self):
@@ -61,7 +63,22 @@ class Context:
         return self.physics.gravity
 
     def calibrate(self, params):
-        self.physics.set(gravity=params["gravity"], rest_density=params["rest_density"])
+        g = params["gravity"]
+        self.physics.set(
+            gravity=g, full_gravity=g, gravity_ramp=params["gravity_ramp"],
+            rest_density=params["rest_density"],
+        )  # fmt: skip
+
+    @ti.func
+    def ramp_gravity(self, t):
+        """The gravity at the run's time t: g (1 + sin((t / T - 1/2) pi)) / 2 while t < T =
+        gravity_ramp, then g (Adami et al. 2012, section 6's hydrostatic tank: water laid out
+        at rest and uncompressed is loaded smoothly, so it settles without ringing)."""
+        c = self.physics
+        g, ramp = c.full_gravity[None], c.gravity_ramp[None]
+        if t < ramp:
+            g *= 0.5 * (1.0 + ti.sin((t / ramp - 0.5) * ti.math.pi))
+        c.gravity[None] = g
 
     @ti.func
     def move(self, i, x_new, v_new, a):

@@ -37,7 +37,7 @@ from dataclasses import dataclass
 import taichi as ti
 
 from .fields import Fields
-from .timestep import ELAPSED, STEPS, BodyForceLimit, Clock
+from .timestep import STEPS, BodyForceLimit, Clock
 
 # Past this the run has blown up, whatever the solver (weakly compressible means a few percent).
 DENSITY_RATIO_LIMIT = 1.5
@@ -146,12 +146,13 @@ class Stepper:
             self._plans[forces] = tuple(segments)
         return self._plans[forces]
 
-    def run(self, n, nb, max_steps, seconds, forces):
-        """Up to max_steps steps, ending after `seconds` (or early if the run diverges)."""
+    def run(self, n, nb, max_steps, seconds, start, forces):
+        """Up to max_steps steps from the run's time `start`, ending after `seconds` (or early
+        if the run diverges)."""
         if self.serial:
-            self._run_serial(n, nb, max_steps, seconds, forces)
+            self._run_serial(n, nb, max_steps, seconds, start, forces)
             return
-        self._begin(max_steps, seconds)
+        self._begin(max_steps, seconds, start)
         plan, last = self.plan(forces), len(self.plan(forces)) - 1
         taken = 0
         while True:  # until the launches take no step: the batch is over
@@ -166,15 +167,21 @@ class Stepper:
             taken = steps
 
     @ti.kernel
-    def _begin(self, max_steps: ti.i32, seconds: ti.f32):
-        self.clock.begin(max_steps, seconds)
+    def _begin(self, max_steps: ti.i32, seconds: ti.f32, start: ti.f32):
+        self.clock.begin(max_steps, seconds, start)
 
     @ti.kernel
     def _run_serial(
-        self, n: ti.i32, nb: ti.i32, max_steps: ti.i32, seconds: ti.f32, forces: ti.template()
+        self,
+        n: ti.i32,
+        nb: ti.i32,
+        max_steps: ti.i32,
+        seconds: ti.f32,
+        start: ti.f32,
+        forces: ti.template(),
     ):
         """A batch in one launch: the steps' loops nest in this loop, so they run serially."""
-        self.clock.begin(max_steps, seconds)
+        self.clock.begin(max_steps, seconds, start)
         ti.loop_config(serialize=True)
         for _ in range(max_steps):
             live = self._start_step(n, nb, forces)
@@ -246,6 +253,8 @@ class Stepper:
         )
         self.step_dt[None] = dt
         live = ti.select(dt > 0.0, n, 0)
+        if dt > 0.0:
+            ctx.ramp_gravity(self.clock.time() + 0.5 * dt)
         rebuild = ti.select(stats.outgrown[None] > 0.0, live, 0)
         if dt > 0.0:
             stats.clear()
@@ -262,7 +271,7 @@ class Stepper:
     def _move_walls(self, live, dt, forces: ti.template()):
         """The moving walls and bodies after the fluid's step (boundary/moving.py)."""
         if ti.static(self.context.has_moving):
-            self.context.moving.after_step(live, dt, self.clock.state[ELAPSED], self.solver, forces)
+            self.context.moving.after_step(live, dt, self.clock.time(), self.solver, forces)
 
     @ti.func
     def _end_step(self):

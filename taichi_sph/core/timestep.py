@@ -16,8 +16,8 @@ from .coefficients import Coefficients
 from .fields import Fields
 
 NO_LIMIT = 1e30  # what a limit that does not apply (no viscosity, no acceleration) returns
-CLOCK = ("elapsed", "target", "steps", "max_steps", "dt", "limit", "binding", "stopped")
-ELAPSED, TARGET, STEPS, MAX_STEPS, DT, LIMIT, BINDING, STOPPED = range(len(CLOCK))
+CLOCK = ("elapsed", "target", "steps", "max_steps", "dt", "limit", "binding", "stopped", "start")
+ELAPSED, TARGET, STEPS, MAX_STEPS, DT, LIMIT, BINDING, STOPPED, START = range(len(CLOCK))
 FIXED = -1.0  # the binding index of a fixed time step
 
 
@@ -76,12 +76,19 @@ class Clock:
         self.c.set(time_step_factor=params["time_step_factor"], fixed_time_step=params["time_step"])
 
     @ti.func
-    def begin(self, max_steps, seconds):
-        """A new batch of at most max_steps steps, ending after `seconds`."""
+    def begin(self, max_steps, seconds, start):
+        """A new batch of at most max_steps steps, ending after `seconds`, from the run's time
+        `start` (s)."""
         for k in ti.static((ELAPSED, STEPS, STOPPED)):
             self.state[k] = 0.0
         self.state[TARGET] = seconds
         self.state[MAX_STEPS] = max_steps
+        self.state[START] = start
+
+    @ti.func
+    def time(self):
+        """The run's time (s) where the coming step starts."""
+        return self.state[START] + self.state[ELAPSED]
 
     @ti.func
     def limit(self, providers: ti.template(), max_speed, max_acceleration):

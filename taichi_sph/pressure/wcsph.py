@@ -13,10 +13,13 @@ Departures from the paper, each measured:
   uses eq. 9's spiky gradient is not variationally consistent, and with the stiff Tait
   equation it pumps energy in: a 0.2 m tank at rest reached 9 m/s within 0.1 s at c = 20 m/s,
   and faster the higher c (24 m/s at 60 m/s); a smaller time step made it no better. Summed
-  with the spiky kernel itself the same tank stays below 0.1 m/s. The particle mass is
-  calibrated so that the start lattice is at rest density (simulation/layout.py), and the
-  pressure gradient is rescaled by the lattice gradient normalisation (0.70 for the spiky
-  kernel at h = 2 dx: `gradient_correction`).
+  with the spiky kernel itself the same tank stays below 0.1 m/s. The mass in the sums
+  (`sum_mass`) is calibrated so that the start lattice as laid out is at rest density, and
+  the pressure gradient is rescaled by the lattice gradient normalisation (0.70 for the spiky
+  kernel at h = 2 dx: `gradient_correction`). Calibrated on the nominal lattice (the shared
+  `kernel_mass`), a block stretched to fit its box started off rest density by its stretch
+  (the 6.3 mm tank +0.22 %: at c = 30 m/s a Tait pressure of a whole hydrostatic head) and
+  rang for seconds (docs/walls.md).
 - Symmetric pressure force (Monaghan): sum m_j (p_i / rho_i^2 + p_j / rho_j^2) grad W instead
   of eq. 9's one-sided gradient, so momentum is conserved. Pressure is clamped at 0:
   free-surface particles lack neighbours, and negative pressure there clumps them (tensile
@@ -90,13 +93,18 @@ class TimeStepWCSPH(PressureSolver):
         super().__init__(context)
         self.c = Coefficients("stiffness", "sound_speed", "artificial_viscosity")
         self.walls = BoundaryPressure_Adami2012(context)
-        volume = context.kernel_mass / context.rest_density
+        spacing, h = context.spacing, context.support_radius
+        packing, steps = context.packing, context.lattice_steps
+        # eq. 5's m_j: rho0 over the spiky sum on the start lattice as laid out (the module's
+        # docstring), as DFSPH calibrates its volume; the walls' masses (given on the nominal
+        # lattice, `kernel_mass`) scaled alike
+        self.sum_mass = context.rest_density / reference.lattice_sum(
+            reference.spiky, spacing, h, packing, steps
+        )
+        self.wall_mass_scale = self.sum_mass / context.kernel_mass
+        volume = self.sum_mass / context.rest_density
         normalisation = reference.gradient_normalisation(
-            reference.spiky_gradient,
-            context.spacing,
-            context.support_radius,
-            volume,
-            context.packing,
+            reference.spiky_gradient, spacing, h, volume, packing, steps
         )
         self.gradient_correction = 1.0 / normalisation  # the spiky kernel's, on the lattice
 
@@ -161,7 +169,7 @@ class TimeStepWCSPH(PressureSolver):
         ctx = self.context
         x_ij = ctx.fluid.x[i] - ctx.fluid.x[j]
         # 0 for the skin's entries
-        rho += ctx.kernel_mass * ctx.kernels.spiky(ti.sqrt(x_ij.dot(x_ij)))
+        rho += self.sum_mass * ctx.kernels.spiky(ti.sqrt(x_ij.dot(x_ij)))
 
     @ti.func
     def _wall_density(self, i, b, rho: ti.template()):
@@ -169,7 +177,7 @@ class TimeStepWCSPH(PressureSolver):
         x_ib = ctx.fluid.x[i] - ctx.boundary.x[b]
         r2 = x_ib.dot(x_ib)
         if r2 < ctx.kernels.support2:  # a 3 x 3 cell scan: most are out of reach, predictably
-            rho += ctx.boundary.mass[b] * ctx.kernels.spiky(ti.sqrt(r2))
+            rho += self.wall_mass_scale * ctx.boundary.mass[b] * ctx.kernels.spiky(ti.sqrt(r2))
 
     def stages(self, forces):
         return (Block(self.force_pass),)
@@ -226,7 +234,7 @@ class TimeStepWCSPH(PressureSolver):
             pressure += self._artificial_viscosity(x_ij, r2, fluid.v[i] - fluid.v[j], rho_i + rho_j)
             # the lattice gradient correction applies to the whole gradient term, Pi included
             gradient = kernels.spiky_gradient_factor(r)
-            along = -self.gradient_correction * ctx.kernel_mass * pressure * gradient
+            along = -self.gradient_correction * self.sum_mass * pressure * gradient
             a += along * x_ij + forces.pair(i, j, x_ij, r2, r)
 
         return pair
@@ -257,7 +265,8 @@ class TimeStepWCSPH(PressureSolver):
             v_ib = fluid.v[i] - ctx.boundary.v[b]  # a moving wall's velocity (0 at rest)
             pressure += self._artificial_viscosity(x_ib, r2, v_ib, rho_i + rho_b)
             gradient = kernels.spiky_gradient(x_ib, r)
-            a -= self.gradient_correction * ctx.boundary.mass[b] * pressure * gradient
+            mass = self.wall_mass_scale * ctx.boundary.mass[b]
+            a -= self.gradient_correction * mass * pressure * gradient
             a += forces.wall_pair(i, b, x_ib, r2, r, rho_b)
         return a
 

@@ -297,9 +297,8 @@ class Simulation:
         """One batch on the device; returns the steps it took. Raises SimulationDiverged."""
         started, forces = self.time, self._methods.forces(self.params)
         fluid, boundary = self._context.fluid, self._context.boundary
-        if self._context.has_moving:
-            self._context.moving.time0[None] = self.time
-        self.stepper.run(fluid.count, boundary.count, max_steps, min(seconds, 1e30), forces)
+        seconds = min(seconds, 1e30)
+        self.stepper.run(fluid.count, boundary.count, max_steps, seconds, self.time, forces)
         self._shapes = None
         clock = self.stepper.clock.read()
         taken = int(clock["steps"])

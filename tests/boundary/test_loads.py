@@ -31,8 +31,10 @@ CASES = {
     "dfsph": ("dfsph", {}, 0.015, 0.025, 0.02, 0.08),
     # SPlisHSPlasH's wall term: 17 %, 18 %, +23 %, 174 % (docs/walls.md), so no pressure limits
     "dfsph, factor-1 walls": ("dfsph", {"wall_pressure_factor": 1.0}, None, None, None, None),
-    # 0.63-0.92 %, 8.8-9.3 % (the tank still ringing from its start), 0.1-1.1 %, 2.0-2.2 %
-    "wcsph": ("wcsph", {}, 0.015, 0.12, 0.02, 0.08),
+    # gravity ramped over 0.5 s (Adami et al. 2012's hydrostatic tank; stop 37): with it all
+    # at once the tank rings from its start for seconds (17.8 % instantaneous, docs/walls.md)
+    # 0.70 %, 0.70 %, 0.28-0.29 %, 1.8 % (without it 0.52 %, 17.7 %: docs/walls.md)
+    "wcsph": ("wcsph", {"gravity_ramp": 0.5}, 0.01, 0.03, 0.01, 0.05),
 }
 
 
@@ -103,3 +105,23 @@ def test_the_forces_are_named_in_scene_order():
     assert list(bucket.wall_forces()) == names
     bucket.advance(0.02)  # the block is falling: nothing touches a wall yet
     assert all(f == (0.0, 0.0) for f in bucket.wall_forces().values())
+
+
+@pytest.mark.parametrize("solver", ["wcsph", "dfsph"])
+def test_gravity_ramp_loads_the_water_smoothly(solver):
+    """gravity_ramp = T: g (1 + sin((t / T - 1/2) pi)) / 2 at the last step's middle, then g
+    itself; under WCSPH the floor carries that share of the weight as it goes (quasi-static:
+    within 0.9 % of the whole weight at every 0.05 s, measured; DFSPH's per-step floor load
+    scatters by 12 %)."""
+    ramp = 0.5
+    sim = tank(solver, gravity_ramp=ramp)
+    weight = RHO0 * G * WIDTH * DEPTH
+    for t in (0.25, 0.35):
+        sim.advance(t - sim.time)
+        middle = sim.time - 0.5 * sim.dt
+        share = 0.5 * (1.0 + np.sin((middle / ramp - 0.5) * np.pi))
+        assert sim.coefficients()["gravity"] == pytest.approx(G * share, rel=1e-4)
+        if solver == "wcsph":
+            assert -sim.wall_forces()["floor"][1] == pytest.approx(share * weight, rel=0.03)
+    sim.advance(ramp - sim.time + 0.01)
+    assert sim.coefficients()["gravity"] == pytest.approx(G, rel=1e-6)

@@ -43,6 +43,8 @@ def test_vulkan_agrees_with_the_cpu(tmp_path, scene, solver):
     )  # the parallel path, as a GPU takes it
     assert str(cpu["arch"]) == "x64" and cpu["serial"]
     assert gpu["time"] == pytest.approx(cpu["time"], rel=1e-6)
-    # positions to float32 rounding; velocities are differences of large pressure forces
-    for key, tolerance in (("x", 1e-6), ("rho", 1e-5), ("v", 2e-3)):
+    # positions to float32 rounding; velocities are differences of large pressure forces (the
+    # drop at 600 particles starts at rest density, so under pressure from its first step:
+    # 3.3e-3 measured; below 2e-3 when it started 2.8 % light, its pressure clamped at 0)
+    for key, tolerance in (("x", 1e-6), ("rho", 1e-5), ("v", 5e-3)):
         assert np.abs(gpu[key] - cpu[key]).max() <= tolerance * np.abs(cpu[key]).max(), key

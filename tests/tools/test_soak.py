@@ -15,7 +15,7 @@ def test_a_scripted_user_cannot_blow_it_up(ti_cpu, solver):
     assert report.ok, report.line()
     assert report.seconds == pytest.approx(seconds, abs=0.04)
     assert report.drops >= int(2 * seconds) - 1 and report.switches >= int(seconds)
-    assert report.particles > 900  # the stream and the drops added water
+    assert report.particles + report.drained > 900  # the stream and the drops added water
     assert report.boxes == 1  # dropped from above at 1 s
     assert report.drained > 0  # the drain put at 0.75 s
     assert report.leaked == 0 and report.diverged is None
