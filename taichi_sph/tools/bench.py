@@ -32,8 +32,11 @@ from .metrics import density_error, front_position, hydrostatic_error, roundness
 TANK = {
     "domain": {"size": [0.4, 0.3], "walls": True},
     "fluid": [{"min": [0.0, 0.0], "max": [0.4, 0.2]}],
-    "params": {"particles": 800, "surface_tension": "none", "sound_speed": 20.0, "viscosity": 1e-3},
-}
+    # the gravity loaded over 0.25 s (Adami et al. 2012's tank): at once, WCSPH's start, at rest
+    # density and uncompressed, rings for seconds (docs/walls.md)
+    "params": {"particles": 800, "surface_tension": "none", "sound_speed": 20.0,
+               "viscosity": 1e-3, "gravity_ramp": 0.25},
+}  # fmt: skip
 # Tanks at rest, (label, width, depth, particles): 20 and 40 spacings deep at 1 cm, and 32 at
 # 6.3 mm (full matrix only); averaged over REST_WINDOW after REST_SETTLE seconds.
 REST_TANKS = (("20 deep", 0.4, 0.2, 800), ("40 deep", 0.2, 0.4, 800))
@@ -264,7 +267,7 @@ def timed_advance(sim, seconds, sample, samples=10):
 
 def tank_row(solver, setting=None, particles=800, seconds=1.0):
     """Closed tank at rest: density and hydrostatic errors (averaged over the second half) and
-    energy drift."""
+    energy drift, from 0.05 s after its gravity's ramp."""
     tank = Scene.from_dict({**TANK, "params": {**TANK["params"], "particles": particles}})
     sim = simulation(tank, setting, pressure_solver=solver)
     energies, pressures = [], []
@@ -276,7 +279,7 @@ def tank_row(solver, setting=None, particles=800, seconds=1.0):
         )
         pressures.append(s["p"])
 
-    sim.advance(0.05)
+    sim.advance(TANK["params"]["gravity_ramp"] + 0.05)
     wall, steps = timed_advance(sim, seconds, sample)
     s = sim.state()
     mean_p = np.mean(pressures[len(pressures) // 2 :], axis=0)
