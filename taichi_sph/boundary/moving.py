@@ -460,6 +460,20 @@ class MovingWalls:
             self.shape_world[s] = self._world(self.shape_group[s], self.shape_centre[s])
 
     @ti.func
+    def near(self, x):
+        """1 where some active shape's bounding circle, as placed after the last step, comes
+        within a support of x (its particles lie inside it), else 0: the moving grid's scan is
+        skipped there (core/grid.py, WallGrids). The shape's own distance as well cost more
+        than the scans it saved (measured)."""
+        found = 0
+        for s in range(self.shape_count):
+            reach = self.shape_reach[s] + self.context.support_radius
+            d = x - self.shape_world[s]
+            if d.dot(d) < reach * reach and self.active[self.shape_group[s]]:
+                found = 1
+        return found
+
+    @ti.func
     def _near_obstacle(self, k):
         """1 where body k's bounding circle comes within the contacts' reach of an obstacle
         (else its particles' contact tests are skipped this step)."""
@@ -584,8 +598,8 @@ class MovingWalls:
             for s in range(self.shape_count):
                 # a move ends inside a shape only within its bounding circle (and a step
                 # moves less than a spacing: none passes through a wall's thickness)
-                near = (x - self.shape_world[s]).norm() < self.shape_reach[s] + self.context.spacing
-                if near and self.active[self.shape_group[s]]:
+                d, reach = x - self.shape_world[s], self.shape_reach[s] + self.context.spacing
+                if d.dot(d) < reach * reach and self.active[self.shape_group[s]]:
                     x, v = self._stop_at_shape(s, fluid.x[i], x, v)
             for axis in ti.static(range(2)):
                 x[axis] = ti.math.clamp(x[axis], guard.margin,

@@ -164,13 +164,24 @@ class IndexedGrid(NeighbourGrid):
         with Fields() as fields:  # the grid's fields and the order in one tree
             super().__init__(origin, extent, cell_size, capacity, serial)
             self.order = fields.scalar(ti.i32, max(1, self.capacity))
+            self.binned = fields.scalar(ti.i32)  # the count of the last binning
+            self.stale = fields.scalar(ti.i32)  # 1: a point left its cell since (`rebin`)
         self.first = int(first)
 
     @ti.func
     def rebin(self, x: ti.template(), live, count):
         """Bin the first `count` points where they are now (live = 0: leave the grid as it
-        is; count = 0: empty it)."""
-        n = ti.select(live > 0, count, 0)
+        is; count = 0: empty it). Where every point is in the cell it was binned in, and the
+        count is the same, the grid already is that binning (the sort is stable) and is kept:
+        a floating body moves a cell in tens of steps, and the sort's pass over every cell
+        cost 8 % of a WCSPH step of the float scene."""
+        self.stale[None] = ti.select(live > 0 and count != self.binned[None], 1, 0)
+        for p in range(ti.select(live > 0, count, 0)):
+            if self._cell_index(x[self.first + p]) != self.particle_cell[p]:
+                self.stale[None] = 1
+        n = ti.select(self.stale[None] > 0, count, 0)
+        if live > 0:
+            self.binned[None] = count
         self.place(x, n, self.first)
         for p in range(n):
             self.order[self.destination[p]] = self.first + p
@@ -194,11 +205,21 @@ class WallGrids:
         # scanned only where some of its own are (a run's spare boxes, not dropped yet, are
         # not in use)
         self.in_use = in_use
+        self.near, self.gated = None, False  # `gate`
+
+    def gate(self, near):
+        """near(x), a ti.func of the moving walls' owner (boundary/moving.py): 0 where no
+        moving particle is within a support of x, so that the moving grid's scan is skipped
+        there."""
+        self.near, self.gated = near, True
 
     @ti.func
     def for_each_neighbour(self, i, xi, task: ti.template(), ret: ti.template()):
         """task(i, b, ret) for every wall particle b in the 3 x 3 cells around xi, of both."""
         self.static.for_each_neighbour(i, xi, task, ret)
         if ti.static(self.has_moving):
-            if self.in_use[None] > self.moving.first:
+            near = 1
+            if ti.static(self.gated):
+                near = self.near(xi)
+            if near and self.in_use[None] > self.moving.first:
                 self.moving.for_each_neighbour(i, xi, task, ret)
