@@ -28,6 +28,9 @@ class BoundaryPressure_Adami2012:
             self.wet = fields.scalar(ti.i32, size)  # 1: fluid within a neighbour list's reach
             self.wet_index = fields.scalar(ti.i32, size)  # the wet ones, first wet_count entries
             self.wet_count = fields.scalar(ti.i32)
+            # 1: fluid within a support in this step's extrapolation (0: dry, or not extrapolated
+            # since the lists found none within their reach)
+            self.wet_now = fields.scalar(ti.i32, size)
         # the moving walls' particles (after the static ones): while their groups move they
         # are extrapolated every step; at rest they keep to the wet list like the static ones
         self.static_count = context.boundary.static_count
@@ -46,7 +49,7 @@ class BoundaryPressure_Adami2012:
             self.context.fluid_grid.for_each_neighbour(
                 b, boundary.x[b], self._fluid_in_reach, found
             )
-            self.wet[b] = found
+            self.wet[b], self.wet_now[b] = found, found
             if not found:
                 self.p[b], self.rho[b] = 0.0, self.context.physics.rest_density[None]
         if nb > 0:
@@ -91,6 +94,7 @@ class BoundaryPressure_Adami2012:
                 p = 0.0
                 if acc[1] > 0.0:
                     p = ti.max(acc[0] / acc[1], 0.0)
+                self.wet_now[b] = ti.select(acc[1] > 0.0, 1, 0)
                 self.p[b] = p
                 self.rho[b] = density_of(p)
 

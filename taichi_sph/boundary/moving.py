@@ -124,6 +124,10 @@ class MovingWalls:
             self.shape_reach = fields.scalar(ti.f32, sc)  # its bounding circle's radius
             self.body_reach = fields.scalar(ti.f32, gc)  # a group's particles' farthest from P
             self.touching = fields.scalar(ti.i32, gc)  # 1: near enough an obstacle for contacts
+            # which obstacles body k is near this step (`_near_obstacle`): static solid s,
+            # shape s
+            self.near_solid = fields.scalar(ti.i32, (gc, static_boxes.count))
+            self.near_other = fields.scalar(ti.i32, (gc, sc))
             self.active = fields.scalar(ti.i32, gc)  # 0: a spare box not dropped yet
         self.dropped = set()  # the spare boxes dropped since the reset (Python's copy of active)
         self.body_ranges = tuple((g.first, g.first + g.count, k) for k, g in enumerate(self.groups)
@@ -354,12 +358,13 @@ class MovingWalls:
         ctx = self.context
         for first, last, k in ti.static(self.body_ranges):
             for b in range(first, ti.select(live > 0 and self.active[k] > 0, last, first)):
-                acc = ti.Vector([0.0, 0.0, 0.0])
-                ctx.fluid_grid.for_each_neighbour(
-                    b, ctx.boundary.x[b], ti.static(self._load_pair(dt, solver, forces)), acc
-                )
-                self.force[k] += ti.Vector([acc[0], acc[1]])
-                self.torque[k] += acc[2]
+                if solver.wall_wet(b):  # a dry particle's accelerations are all 0
+                    acc = ti.Vector([0.0, 0.0, 0.0])
+                    ctx.fluid_grid.for_each_neighbour(
+                        b, ctx.boundary.x[b], ti.static(self._load_pair(dt, solver, forces)), acc
+                    )
+                    self.force[k] += ti.Vector([acc[0], acc[1]])
+                    self.torque[k] += acc[2]
 
     def _load_pair(self, dt, solver, forces):
         ctx = self.context
@@ -440,13 +445,14 @@ class MovingWalls:
                               ti.Vector([0.0, 0.0]), dt)  # fmt: skip
         if ti.static(self.static_boxes.has_solids):
             for s in range(self.static_boxes.count):
-                lo, hi = self.static_boxes.box_min[s], self.static_boxes.box_max[s]
-                centre, half = 0.5 * (lo + hi), 0.5 * (hi - lo)
-                distance, n = _box_distance(x - centre, half)
-                self._impulse(k, -1, x, self.radius - distance, n, ti.Vector([0.0, 0.0]), dt)
+                if self.near_solid[k, s]:
+                    lo, hi = self.static_boxes.box_min[s], self.static_boxes.box_max[s]
+                    centre, half = 0.5 * (lo + hi), 0.5 * (hi - lo)
+                    distance, n = _box_distance(x - centre, half)
+                    self._impulse(k, -1, x, self.radius - distance, n, ti.Vector([0.0, 0.0]), dt)
         for s in range(self.shape_count):
             other = self.shape_group[s]
-            if other != k and self.active[other]:
+            if self.near_other[k, s]:
                 distance, n = self._shape_distance(s, x)
                 v_other = self._point_velocity(other, x)
                 self._impulse(k, other, x, self.radius - distance, n, v_other, dt)
@@ -464,7 +470,8 @@ class MovingWalls:
         """1 where some active shape's bounding circle, as placed after the last step, comes
         within a support of x (its particles lie inside it), else 0: the moving grid's scan is
         skipped there (core/grid.py, WallGrids). The shape's own distance as well cost more
-        than the scans it saved (measured)."""
+        than the scans it saved, and so did its bounding box grown by a support (1.23 against
+        1.21 x the bodies' cost: measured)."""
         found = 0
         for s in range(self.shape_count):
             reach = self.shape_reach[s] + self.context.support_radius
@@ -488,11 +495,13 @@ class MovingWalls:
             for s in range(self.static_boxes.count):
                 lo, hi = self.static_boxes.box_min[s], self.static_boxes.box_max[s]
                 distance, _ = _box_distance(c - 0.5 * (lo + hi), 0.5 * (hi - lo))
-                if distance < reach:
-                    near = 1
+                self.near_solid[k, s] = ti.select(distance < reach, 1, 0)
+                near |= self.near_solid[k, s]
         for s in range(self.shape_count):
+            self.near_other[k, s] = 0
             if self.shape_group[s] != k and self.active[self.shape_group[s]]:
                 if (c - self.shape_world[s]).norm() - self.shape_reach[s] < reach:
+                    self.near_other[k, s] = 1
                     near = 1
         return near
 

@@ -14,7 +14,8 @@ A solver also declares its parameters (`PARAMS`, each live-tunable one with its 
 speed-accuracy presets (`QUALITY`), the settings the bench sweeps (`BENCH_SETTINGS`), its
 calibration (`calibrate`), its time-step limit (`limit_name`, `time_step_limit`), its own
 divergence rule (`diverged` on the device, `check` in Python, with the parameter to change in
-each message) and the scales of speed and pressure a picture of it is coloured by (`scales`).
+each message), what it knows of which walls are dry (`wall_wet`) and the scales of speed and
+pressure a picture of it is coloured by (`scales`).
 """
 
 import taichi as ti
@@ -65,6 +66,12 @@ class PressureSolver:
     @ti.func
     def lists_rebuilt(self, nb):
         pass
+
+    @ti.func
+    def wall_wet(self, b):
+        """0 where wall particle b is known to have no fluid within a support this step, so
+        its wall accelerations are all 0 (a body's load pass skips its scan); 1 where it may."""
+        return 1
 
     @ti.func
     def diverged(self):

@@ -128,6 +128,11 @@ class TimeStepWCSPH(PressureSolver):
             self.walls.find_wet(nb)
 
     @ti.func
+    def wall_wet(self, b):
+        """Adami's pass of this step found fluid within a support of b (`walls.wet_now`)."""
+        return self.walls.wet_now[b]
+
+    @ti.func
     def densities(self, n, dt):
         """rho_i (eq. 5) and the Tait pressure (eq. 8); then the wall pressure."""
         ctx = self.context
