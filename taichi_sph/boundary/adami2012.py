@@ -50,6 +50,7 @@ class BoundaryPressure_Adami2012:
                 b, boundary.x[b], self._fluid_in_reach, found
             )
             self.wet[b], self.wet_now[b] = found, found
+            boundary.displaced[b] = 0
             if not found:
                 self.p[b], self.rho[b] = 0.0, self.context.physics.rest_density[None]
         if nb > 0:
@@ -76,9 +77,9 @@ class BoundaryPressure_Adami2012:
     def extrapolate(self, live, density_of: ti.template()):
         """Eq. 27, p_b = sum_f (p_f + rho_f g (y_f - y_b)) W_bf / sum_f W_bf, on the wet wall
         particles (none where `live` is 0); then rho_b = density_of(p_b), the solver's
-        equation of state inverted (eq. 28). Once a moving group has moved since the lists,
-        every moving particle takes part (its own fluid scan finds out whether water is near)
-        instead of the moving ones of the wet list."""
+        equation of state inverted (eq. 28). A moving particle that has moved since the lists
+        (`boundary.displaced`) takes part whether listed or not (its own fluid scan finds out
+        whether water is near); one of a still group keeps to the wet list, as a static one."""
         wet = self.wet_count[None]
         boundary = self.context.boundary
         moving = ti.select(boundary.moved[None] > 0, boundary.in_use[None] - self.static_count, 0)
@@ -86,7 +87,7 @@ class BoundaryPressure_Adami2012:
             b = self.static_count + w - wet
             if w < wet:
                 b = self.wet_index[w]
-            if w >= wet or b < self.static_count or moving == 0:
+            if (w < wet) == (boundary.displaced[b] == 0):  # listed and still, or displaced
                 acc = ti.Vector([0.0, 0.0])
                 self.context.fluid_grid.for_each_neighbour(
                     b, self.context.boundary.x[b], self._extrapolate_pressure, acc

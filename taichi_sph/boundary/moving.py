@@ -109,7 +109,8 @@ class MovingWalls:
             self.keys = fields.vector(4, ti.f32, (gc, MOST_KEYS))
             self.key_count = fields.scalar(ti.i32, gc)
             self.max_speed = fields.scalar(ti.f32)  # the fastest wall particle's last step
-            self.still_steps = fields.scalar(ti.i32)  # since a group last moved
+            self.still_steps = fields.scalar(ti.i32, gc)  # since each group last moved
+            self.placing = fields.scalar(ti.i32)  # 1: some group's particles are placed this step
             self.speed_bound = fields.scalar(ti.f32)  # the motions' fastest, ahead of time
             n = max(1, self.count)
             self.rest = fields.vector(2, ti.f32, n)
@@ -122,6 +123,8 @@ class MovingWalls:
             self.shape_centre, self.shape_half = (fields.vector(2, ti.f32, sc) for _ in "ab")
             self.shape_world = fields.vector(2, ti.f32, sc)  # its centre where it is now
             self.shape_reach = fields.scalar(ti.f32, sc)  # its bounding circle's radius
+            # its bounding box where it is now, grown by a support
+            self.shape_low, self.shape_high = (fields.vector(2, ti.f32, sc) for _ in "ab")
             self.body_reach = fields.scalar(ti.f32, gc)  # a group's particles' farthest from P
             self.touching = fields.scalar(ti.i32, gc)  # 1: near enough an obstacle for contacts
             # which obstacles body k is near this step (`_near_obstacle`): static solid s,
@@ -221,10 +224,11 @@ class MovingWalls:
         self._place_shapes()
         for k in range(self.angle.shape[0]):
             self.last_turn[k] = self.turn[k]
+        for k in range(self.angle.shape[0]):
+            self.still_steps[k] = 0
         self._place_particles_where(1)
         self.grid.rebin(self.context.boundary.x, 1, self._in_use())
         self.context.boundary.moved[None] = 1
-        self.still_steps[None] = 0
 
     @ti.func
     def _in_use(self):
@@ -341,14 +345,18 @@ class MovingWalls:
         for _ in range(ti.select(live > 0, 1, 0)):
             self._place_shapes()
             self.max_speed[None] = 0.0
-            self.still_steps[None] += 1
+            self.placing[None] = 0
             for k in range(self.angle.shape[0]):
+                self.still_steps[k] += 1
                 offset = self.offset[k] - self.last_offset[k]
                 if self.angle[k] != self.last_angle[k] or offset.dot(offset) > 0.0:
                     self.context.boundary.moved[None] = 1
-                    self.still_steps[None] = 0
-        # nothing to place after a still step that followed another (the velocities are 0)
-        placed = ti.select(self.still_steps[None] < 2, live, 0)
+                    self.still_steps[k] = 0
+                if self.still_steps[k] < 2:
+                    self.placing[None] = 1
+        # a group's particles are placed while it moves and once after (their velocities then
+        # 0), not after a still step that followed another (`_place_particles_where`)
+        placed = ti.select(self.placing[None] > 0, live, 0)
         self._place_particles_where(placed)
         self.grid.rebin(self.context.boundary.x, placed, self._in_use())
         self._guard(live)
@@ -463,22 +471,37 @@ class MovingWalls:
         for k in range(self.angle.shape[0]):
             self.turn[k] = ti.Vector([ti.cos(self.angle[k]), ti.sin(self.angle[k])])
         for s in range(self.shape_count):
-            self.shape_world[s] = self._world(self.shape_group[s], self.shape_centre[s])
+            k = self.shape_group[s]
+            centre = self._world(k, self.shape_centre[s])
+            self.shape_world[s] = centre
+            half, turn = self.shape_half[s], ti.abs(self.turn[k])
+            extent = ti.Vector([half[0], half[0]])  # a disc's
+            if self.shape_kind[s] == 0:
+                extent = ti.Vector([turn[0] * half[0] + turn[1] * half[1],
+                                    turn[1] * half[0] + turn[0] * half[1]])  # fmt: skip
+            extent += self.context.support_radius
+            self.shape_low[s], self.shape_high[s] = centre - extent, centre + extent
 
     @ti.func
     def near(self, x):
-        """1 where some active shape's bounding circle, as placed after the last step, comes
-        within a support of x (its particles lie inside it), else 0: the moving grid's scan is
-        skipped there (core/grid.py, WallGrids). The shape's own distance as well cost more
-        than the scans it saved, and so did its bounding box grown by a support (1.23 against
-        1.21 x the bodies' cost: measured)."""
+        """1 where some active shape, as placed after the last step, comes within a support
+        of x (its particles lie inside it), else 0: the moving grid's scan is skipped there
+        (core/grid.py, WallGrids). Its bounding circle first, then its bounding box (a
+        bucket's floor, 1 m x 4 cm, has a circle over all its water); the box alone, or the
+        shape's own distance, cost more than they saved (measured, docs/bodies.md)."""
         found = 0
         for s in range(self.shape_count):
             reach = self.shape_reach[s] + self.context.support_radius
             d = x - self.shape_world[s]
             if d.dot(d) < reach * reach and self.active[self.shape_group[s]]:
-                found = 1
+                found |= self._in_box(s, x)
         return found
+
+    @ti.func
+    def _in_box(self, s, x):
+        """1 where x lies in shape s's bounding box grown by a support (`_place_shapes`)."""
+        low, high = self.shape_low[s], self.shape_high[s]
+        return (x[0] > low[0]) & (x[0] < high[0]) & (x[1] > low[1]) & (x[1] < high[1])
 
     @ti.func
     def _near_obstacle(self, k):
@@ -589,14 +612,22 @@ class MovingWalls:
     # --- the particles and the fluid's guard -----------------------------------------------------
     @ti.func
     def _place_particles_where(self, live):
+        """The particles of each group that moved this step or the one before where its pose
+        puts them, with their velocities; those of a group moved this step marked displaced
+        (`BoundaryParticles.displaced`). With a body moving, a still bucket's particles were
+        placed again and took Adami's pressure every step (the float scene with its bucket a
+        still motion: 1.42 x the step without either, docs/bodies.md)."""
         boundary = self.context.boundary
         for p in range(ti.select(live > 0, self._in_use(), 0)):
             k = self.group[p]
-            x = self._world(k, self.rest[p])
-            boundary.x[self.first + p] = x
-            v = self._point_velocity(k, x)
-            boundary.v[self.first + p] = v
-            ti.atomic_max(self.max_speed[None], v.norm())
+            if self.still_steps[k] < 2:
+                x = self._world(k, self.rest[p])
+                boundary.x[self.first + p] = x
+                v = self._point_velocity(k, x)
+                boundary.v[self.first + p] = v
+                ti.atomic_max(self.max_speed[None], v.norm())
+                if self.still_steps[k] == 0:
+                    boundary.displaced[self.first + p] = 1
 
     @ti.func
     def _guard(self, live):
@@ -608,7 +639,8 @@ class MovingWalls:
                 # a move ends inside a shape only within its bounding circle (and a step
                 # moves less than a spacing: none passes through a wall's thickness)
                 d, reach = x - self.shape_world[s], self.shape_reach[s] + self.context.spacing
-                if d.dot(d) < reach * reach and self.active[self.shape_group[s]]:
+                near = d.dot(d) < reach * reach and self.active[self.shape_group[s]]
+                if near and self._in_box(s, x):  # its box grown by a support (> a spacing)
                     x, v = self._stop_at_shape(s, fluid.x[i], x, v)
             for axis in ti.static(range(2)):
                 x[axis] = ti.math.clamp(x[axis], guard.margin,

@@ -157,6 +157,9 @@ class BoundaryParticles:
             # 1: a moving group has moved since the fluid's neighbour lists were built (set by
             # boundary/moving.py, cleared by whoever keeps a list of the walls near the water)
             self.moved = fields.scalar(ti.i32)
+            # 1: this particle has moved since then (set and cleared alike; a still group's
+            # particles keep to the list as the static walls do)
+            self.displaced = fields.scalar(ti.i32, size)
             # the particles in use, the first in_use: the spare boxes not dropped yet come last
             self.in_use = fields.scalar(ti.i32)
         self.positions = np.asarray(positions, np.float32)
