@@ -22,7 +22,7 @@ class Context:
     spacing: float  # m, the start lattice's
     support_radius: float  # m, the support of every SPH kernel (kernels.support)
     mass: float  # kg per particle (per m of depth), the water's: rho0 times its area
-    kernel_mass: float  # kg: a neighbour's weight in the spiky sums (layout.py, kernel_mass)
+    kernel_mass: float  # kg: a neighbour's weight in the spiky sums (reference.kernel_mass)
     rest_density: float  # kg/m^3 (on the device: physics.rest_density[None])
     fluid: object  # particles.FluidParticles
     boundary: object  # particles.BoundaryParticles

@@ -142,6 +142,15 @@ def lattice_sum(kernel, spacing, h, packing="square", steps=None):
     )
 
 
+def kernel_mass(spacing, h, rest_density, packing="square", steps=None):
+    """rho0 over the spiky kernel's sum on a lattice (nominal, or with `steps` as laid out):
+    the weight of a neighbour in spiky-kernel sums that puts that lattice at rest density. It
+    is the particle's mass times the kernel's normalisation on the lattice, 1 / (spacing^2
+    sum_lattice W) (0.79 at 2 spacings): the sums see a normalised kernel, and the mass stays
+    the water's (the forces on the walls and the weight are m a)."""
+    return rest_density / lattice_sum(spiky, spacing, h, packing, steps)
+
+
 def gradient_normalisation(gradient, spacing, h, volume, packing="square", steps=None):
     """-(1/2) sum_j V grad W(x_ij) . x_ij over a lattice: 1 for an exact gradient.
 

@@ -98,9 +98,7 @@ class TimeStepWCSPH(PressureSolver):
         # eq. 5's m_j: rho0 over the spiky sum on the start lattice as laid out (the module's
         # docstring), as DFSPH calibrates its volume; the walls' masses (given on the nominal
         # lattice, `kernel_mass`) scaled alike
-        self.sum_mass = context.rest_density / reference.lattice_sum(
-            reference.spiky, spacing, h, packing, steps
-        )
+        self.sum_mass = reference.kernel_mass(spacing, h, context.rest_density, packing, steps)
         self.wall_mass_scale = self.sum_mass / context.kernel_mass
         volume = self.sum_mass / context.rest_density
         normalisation = reference.gradient_normalisation(

@@ -21,7 +21,7 @@ class Layout:
     spacing: float  # m: the water's area per particle is spacing^2
     support_radius: float  # m: support_factor spacings
     mass: float  # kg per particle (per m of depth): rho0 times its share of the water's area
-    kernel_mass: float  # kg: what a neighbour weighs in the spiky-kernel sums (`kernel_mass`)
+    kernel_mass: float  # kg: what a neighbour weighs in the spiky-kernel sums (reference.py)
     start_x: np.ndarray  # (N, 2) m, the water blocks on their lattice
     start_v: np.ndarray  # (N, 2) m/s
     lattice_steps: tuple | None  # (pitch, row) of the largest block as laid out; None: dry start
@@ -54,21 +54,10 @@ class Layout:
             for body in scene.bodies:
                 clear &= body.clear_of(start_x, 0.5 * spacing)
             start_x, start_v = start_x[clear], start_v[clear]
-        kernel = kernel_mass(spacing, support, rho0, params["packing"])
+        # the shared spiky sums' weight (the viscosity, the colour field, Becker's cohesion), on
+        # the nominal lattice; WCSPH's density and DFSPH's volume calibrate on `steps`
+        kernel = reference.kernel_mass(spacing, support, rho0, params["packing"])
         return cls(spacing, support, mass, kernel, start_x, start_v, steps, capacity)
-
-
-def kernel_mass(spacing, support, rest_density, packing):
-    """rho0 over the spiky kernel's sum on the nominal lattice of the spacing: the weight of a
-    neighbour in the spiky-kernel sums (WCSPH's density, the viscosity, the colour field,
-    Becker's cohesion), which puts that lattice at rest density. It is the particle's mass
-    times the kernel's normalisation on the lattice, 1 / (spacing^2 sum_lattice W) (0.79 at 2
-    spacings): the sums see a normalised kernel, and the mass stays the water's (the forces on
-    the walls and the weight are m a). The start lattice is stretched to fit its block, so
-    WCSPH starts up to 4 % below rest density and settles; calibrated on the stretched lattice
-    instead, its tank's hydrostatic error rose from 0.04 to 0.16 (measured). DFSPH calibrates
-    its own volume on the lattice as laid out."""
-    return rest_density / reference.lattice_sum(reference.spiky, spacing, support, packing)
 
 
 def fluid_lattice(scene, spacing, packing):

@@ -31,9 +31,9 @@ CASES = {
     "dfsph": ("dfsph", {}, 0.015, 0.025, 0.02, 0.08),
     # SPlisHSPlasH's wall term: 17 %, 18 %, +23 %, 174 % (docs/walls.md), so no pressure limits
     "dfsph, factor-1 walls": ("dfsph", {"wall_pressure_factor": 1.0}, None, None, None, None),
-    # gravity ramped over 0.5 s (Adami et al. 2012's hydrostatic tank; stop 37): with it all
-    # at once the tank rings from its start for seconds (17.8 % instantaneous, docs/walls.md)
-    # 0.70 %, 0.70 %, 0.28-0.29 %, 1.8 % (without it 0.52 %, 17.7 %: docs/walls.md)
+    # 0.70 %, 0.70 %, 0.28-0.29 %, 1.8 %, the gravity ramped over 0.5 s (Adami et al. 2012's
+    # hydrostatic tank; stop 37): all at once, the tank rings from its start for seconds
+    # (0.52 %, 17.7 %: docs/walls.md)
     "wcsph": ("wcsph", {"gravity_ramp": 0.5}, 0.01, 0.03, 0.01, 0.05),
 }
 
