@@ -11,11 +11,12 @@ Per step the stepper calls, in order:
   terms are the ForceSet's, the same whatever the solver.
 
 A solver also declares its parameters (`PARAMS`, each live-tunable one with its `tune`), its
-speed-accuracy presets (`QUALITY`), the settings the bench sweeps (`BENCH_SETTINGS`), its
-calibration (`calibrate`), its time-step limit (`limit_name`, `time_step_limit`), its own
-divergence rule (`diverged` on the device, `check` in Python, with the parameter to change in
-each message), what it knows of which walls are dry (`wall_wet`) and the scales of speed and
-pressure a picture of it is coloured by (`scales`).
+speed-accuracy presets (`QUALITY`), the settings the bench sweeps (`BENCH_SETTINGS`), those
+under which its pressure is converged (`CONVERGED`), its calibration (`calibrate`), its
+time-step limit (`limit_name`, `time_step_limit`), its own divergence rule (`diverged` on the
+device, `check` in Python, with the parameter to change in each message), what it knows of
+which walls are dry (`wall_wet`) and the scales of speed and pressure a picture of it is
+coloured by (`scales`).
 """
 
 import taichi as ti
@@ -30,6 +31,9 @@ class PressureSolver:
     BENCH_SETTINGS = ()
     # parameter values ({name: value} each) the bench's tanks at rest also run with
     REST_OPTIONS = ()
+    # parameter values ({name: value}) under which its pressure is the converged one rather
+    # than its tolerance's, for measurements of the pressure itself (validate's Laplace drops)
+    CONVERGED = {}
     limit_name = None
     more_limits = ()  # its own further time-step limits (objects with limit_name, time_step_limit)
     # Neighbour lists reach this fraction of the support further, so they last several steps

@@ -3,7 +3,9 @@ do, at the paper's resolution (625 particles in the square drop) and at 4x that 
 
 - Roundness: the paper's square drop, against time (it should end round, >= 0.95 by 1 s).
 - Laplace: the pressure inside a round drop at rest, delta p = sigma / R in 2D (Young-Laplace
-  with one principal curvature), for two radii.
+  with one principal curvature), for three radii and sigma from the slope over them, with the
+  solver's pressure converged (an implicit solve's own tolerance leaves more pressure than
+  sigma / R).
 - Rayleigh: the mode-2 oscillation of a slightly elliptic drop, whose undamped angular
   frequency in 2D is omega^2 = n (n^2 - 1) sigma / (rho R^3) with n = 2 (Rayleigh 1879, the
   cylinder's form; Lamb, Hydrodynamics, sec. 274).
@@ -119,14 +121,20 @@ def spacing(resolution):
     return SQUARE_SIDE / math.sqrt(resolution)
 
 
-def disc_simulation(model, resolution, radius, strain, duration, solver, arch, step=1.0):
+def disc_simulation(model, resolution, radius, strain, duration, solver, arch, step=1.0, **params):
     """A drop of area pi R^2 on the lattice spacing of `resolution`, elliptic by `strain`, at
-    time_step_factor `step`."""
+    time_step_factor `step`, with `params` set."""
     a, b = radius * (1.0 + strain), radius / (1.0 + strain)
     scene = drop_scene([{"centre": [0.05, 0.05], "radii": [a, b]}], duration)
     particles = max(16, round(math.pi * a * b / spacing(resolution) ** 2))
     return simulation(
-        scene, solver, arch, particles=particles, surface_tension=model, time_step_factor=step
+        scene,
+        solver,
+        arch,
+        particles=particles,
+        surface_tension=model,
+        time_step_factor=step,
+        **params,
     )
 
 
@@ -182,9 +190,20 @@ def interior_pressure(sim, state):
     return p if model is None else p + model.bulk_pressure(state["x"], inner)
 
 
+def converged(solver):
+    """The settings under which `solver`'s (None: the drop scene's) pressure is converged
+    rather than its tolerance's (the solver's CONVERGED)."""
+    name = solver or Scene.load("drop").params.get("pressure_solver")
+    return registry.PRESSURE_SOLVERS[name or registry.PRESSURE_SOLVERS.default].method.CONVERGED
+
+
 def laplace_check(model, resolution, radius, solver=None, arch=None, step=1.0):
-    """A round drop of radius R at rest: its interior pressure against sigma / R."""
-    sim = disc_simulation(model, resolution, radius, 0.0, LAPLACE_SECONDS, solver, arch, step)
+    """A round drop of radius R at rest: its interior pressure against sigma / R, the
+    solver's pressure converged (`converged`): a pressure a solve leaves at its tolerance is
+    larger than sigma / R here and follows the step (pressure/dfsph.py: CONVERGED)."""
+    sim = disc_simulation(
+        model, resolution, radius, 0.0, LAPLACE_SECONDS, solver, arch, step, **converged(solver)
+    )
     r = equivalent_radius(sim)
     series, note = watch(sim, LAPLACE_SECONDS, 35, lambda state: interior_pressure(sim, state))
     late = [p for t, p in series if t >= LAPLACE_SETTLE - 1e-9]

@@ -51,12 +51,23 @@ def test_brackbill_mode_2_period_is_rayleighs_at_the_papers_resolution(ti_cpu):
 
 def test_brackbill_laplace_pressure_of_a_round_drop(ti_cpu):
     """Measured -7.0 % for R = 8 mm at 625 and -8.9 % at 2,500 with WCSPH, whose interior
-    pressure repeats within 0.3 % when the step changes by 10 %; DFSPH's pressure at rest is
-    too noisy for this figure (the same drop read -3.6 % and -13.6 % after a change to its
-    solver that left every other figure as it was)."""
+    pressure repeats within 0.3 % when the step changes by 10 % (DFSPH's at its own tolerance
+    does not: the next test)."""
     check = validate.laplace_check("brackbill", 625, 0.008, solver="wcsph")
     assert check.expected == pytest.approx(0.0728 / check.radius)
     assert abs(check.error) < 0.1
+
+
+def test_dfsph_laplace_pressure_is_the_converged_one_not_the_tolerances(ti_cpu):
+    """DFSPH's drop with its CONVERGED settings: measured -4.4 % and -4.6 % (Brackbill, R = 8
+    mm, 625) at the step and 0.9 of it, where at the solver's own 0.1 % tolerance the same
+    drop read +0.6 % and +5.3 %, its 12 mm one +11 % and +48 % (docs/surface-tension.md)."""
+    checks = [validate.laplace_check("brackbill", 625, 0.008, "dfsph", step=f) for f in (1.0, 0.9)]
+    spread = validate.with_spread(checks[0], checks[1:]).spread
+    assert spread < 0.01
+    assert abs(checks[0].error) < 0.1
+    assert validate.converged("dfsph")["density_tolerance"] <= 1e-3
+    assert validate.converged("wcsph") == {}
 
 
 @pytest.mark.parametrize(
