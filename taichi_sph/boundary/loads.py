@@ -40,6 +40,8 @@ class WallLoads:
     def measure(self, n: ti.i32, dt: ti.f32, solver: ti.template(), forces: ti.template()):
         for s in self.force:
             self.force[s] = ti.Vector([0.0, 0.0])
+        if ti.static(self.context.has_moving):
+            self.context.moving.mark(n)  # the moving walls as the last step left them
         self.add(n, dt, solver, forces)
 
     @ti.func

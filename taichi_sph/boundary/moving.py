@@ -132,6 +132,8 @@ class MovingWalls:
             self.near_solid = fields.scalar(ti.i32, (gc, static_boxes.count))
             self.near_other = fields.scalar(ti.i32, (gc, sc))
             self.active = fields.scalar(ti.i32, gc)  # 0: a spare box not dropped yet
+            # `near` of each fluid particle where the step starts (`mark`)
+            self.near_fluid = fields.scalar(ti.i32, max(1, context.fluid.capacity))
         self.dropped = set()  # the spare boxes dropped since the reset (Python's copy of active)
         self.body_ranges = tuple((g.first, g.first + g.count, k) for k, g in enumerate(self.groups)
                                  if g.motion is None)  # fmt: skip
@@ -483,6 +485,19 @@ class MovingWalls:
             self.shape_low[s], self.shape_high[s] = centre - extent, centre + extent
 
     @ti.func
+    def mark(self, live):
+        """`near` of fluid particles 0..live-1 where this step starts (the fluid in this step's
+        order): the step's wall loops read it (`near_fluid_at`) instead of testing every shape
+        in each, and the guard skips the shapes for a particle far from all of them."""
+        for i in range(live):
+            self.near_fluid[i] = self.near(self.context.fluid.x[i])
+
+    @ti.func
+    def near_fluid_at(self, i, xi):
+        """`near` of fluid particle i at xi, its position this step, as `mark` found it."""
+        return self.near_fluid[i]
+
+    @ti.func
     def near(self, x):
         """1 where some active shape, as placed after the last step, comes within a support
         of x (its particles lie inside it), else 0: the moving grid's scan is skipped there
@@ -632,10 +647,15 @@ class MovingWalls:
     @ti.func
     def _guard(self, live):
         """Step 5 of the module's docstring, for fluid 0..live-1 (the shapes placed)."""
-        fluid, guard = self.context.fluid, self.context.guard
+        fluid, guard, spacing = self.context.fluid, self.context.guard, self.context.spacing
         for i in range(live):
             x, v = fluid.x_next[i], fluid.v_next[i]
-            for s in range(self.shape_count):
+            # where the step started a support or more from every shape's box (`mark`), a move
+            # of less than a spacing ends a spacing or more from it, as the shapes move less
+            # than a spacing a step (WALL_CFL): no shape to stop at
+            move = x - fluid.x[i]
+            far = self.near_fluid[i] == 0 and move.dot(move) < spacing * spacing
+            for s in range(ti.select(far, 0, self.shape_count)):
                 # a move ends inside a shape only within its bounding circle (and a step
                 # moves less than a spacing: none passes through a wall's thickness)
                 d, reach = x - self.shape_world[s], self.shape_reach[s] + self.context.spacing

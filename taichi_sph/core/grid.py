@@ -208,18 +208,19 @@ class WallGrids:
         self.near, self.gated = None, False  # `gate`
 
     def gate(self, near):
-        """near(x), a ti.func of the moving walls' owner (boundary/moving.py): 0 where no
-        moving particle is within a support of x, so that the moving grid's scan is skipped
-        there."""
+        """near(i, xi), a ti.func of the moving walls' owner (boundary/moving.py): 0 where no
+        moving particle is within a support of fluid particle i at xi, so that the moving
+        grid's scan is skipped there."""
         self.near, self.gated = near, True
 
     @ti.func
     def for_each_neighbour(self, i, xi, task: ti.template(), ret: ti.template()):
-        """task(i, b, ret) for every wall particle b in the 3 x 3 cells around xi, of both."""
+        """task(i, b, ret) for every wall particle b in the 3 x 3 cells around xi, of both;
+        i is a fluid particle and xi its position this step (the gate's)."""
         self.static.for_each_neighbour(i, xi, task, ret)
         if ti.static(self.has_moving):
             near = 1
             if ti.static(self.gated):
-                near = self.near(xi)
+                near = self.near(i, xi)
             if near and self.in_use[None] > self.moving.first:
                 self.moving.for_each_neighbour(i, xi, task, ret)

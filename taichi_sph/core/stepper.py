@@ -260,6 +260,8 @@ class Stepper:
             stats.clear()
         ctx.fluid_grid.place(ctx.fluid.x_next, rebuild)  # bin the moved particles by cell
         ctx.fluid.scatter(ctx.fluid_grid.destination, live, rebuild > 0)  # in cell order if binned
+        if ti.static(ctx.has_moving):
+            ctx.moving.mark(live)  # which fluid particles a moving wall may reach this step
         ctx.neighbours.build(rebuild, stats.overflow)
         self.solver.lists_rebuilt(ti.select(rebuild > 0, nb, 0))
         forces.lists_rebuilt(rebuild)

@@ -73,7 +73,7 @@ def build_context(scene, params, layout):
     )
     if walls.groups:
         context.moving = MovingWalls(context, walls.groups, moving_grid, guard, scene.walls)
-        context.boundary_grid.gate(context.moving.near)
+        context.boundary_grid.gate(context.moving.near_fluid_at)
     return context
 
 
