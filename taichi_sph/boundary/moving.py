@@ -638,6 +638,7 @@ class MovingWalls:
             if self.still_steps[k] < 2:
                 x = self._world(k, self.rest[p])
                 boundary.x[self.first + p] = x
+                self.grid.note(p, x)  # the grid re-sorts only if one left its cell
                 v = self._point_velocity(k, x)
                 boundary.v[self.first + p] = v
                 ti.atomic_max(self.max_speed[None], v.norm())

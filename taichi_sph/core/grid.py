@@ -165,23 +165,31 @@ class IndexedGrid(NeighbourGrid):
             super().__init__(origin, extent, cell_size, capacity, serial)
             self.order = fields.scalar(ti.i32, max(1, self.capacity))
             self.binned = fields.scalar(ti.i32)  # the count of the last binning
-            self.stale = fields.scalar(ti.i32)  # 1: a point left its cell since (`rebin`)
+            self.stale = fields.scalar(ti.i32)  # 1: a point left its cell since (`note`)
         self.first = int(first)
+
+    @ti.func
+    def note(self, p, x):
+        """Point p now lies at x: the grid is stale where it left the cell it was binned in
+        (`rebin`)."""
+        if self._cell_index(x) != self.particle_cell[p]:
+            self.stale[None] = 1
 
     @ti.func
     def rebin(self, x: ti.template(), live, count):
         """Bin the first `count` points where they are now (live = 0: leave the grid as it
-        is; count = 0: empty it). Where every point is in the cell it was binned in, and the
-        count is the same, the grid already is that binning (the sort is stable) and is kept:
-        a floating body moves a cell in tens of steps, and the sort's pass over every cell
-        cost 8 % of a WCSPH step of the float scene."""
-        self.stale[None] = ti.select(live > 0 and count != self.binned[None], 1, 0)
-        for p in range(ti.select(live > 0, count, 0)):
-            if self._cell_index(x[self.first + p]) != self.particle_cell[p]:
-                self.stale[None] = 1
-        n = ti.select(self.stale[None] > 0, count, 0)
+        is; count = 0: empty it), if any point `note`d since the last binning left its cell or
+        the count changed; else the grid already is that binning (the sort is stable) and is
+        kept. The owner notes the points it moves as it moves them: a floating body moves a
+        cell in tens of steps, the sort's pass over every cell cost 8 % of a WCSPH step of
+        the float scene, and a pass over every point to find the moved ones (a still bucket's
+        584 with three bodies' 224) 4 %."""
+        if live > 0 and count != self.binned[None]:
+            self.stale[None] = 1
+        n = ti.select(live > 0 and self.stale[None] > 0, count, 0)
         if live > 0:
             self.binned[None] = count
+            self.stale[None] = 0
         self.place(x, n, self.first)
         for p in range(n):
             self.order[self.destination[p]] = self.first + p
