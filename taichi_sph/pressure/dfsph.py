@@ -250,11 +250,11 @@ class TimeStepDFSPH(PressureSolver):
         {"wall_pressure_lag": 0.2, "warm_start": 0.75},
         {"wall_pressure_lag": 0.2, "target_iterations": 5.0},
     )
-    # A drop at rest holds a Laplace pressure sigma / R of 3-9 Pa (validate's drops), but a
+    # A drop at rest holds a Laplace pressure sigma / R of 4.5-9 Pa (validate's drops), but a
     # solve that stops at the 0.1 % average compression leaves a pressure of order
-    # rho0 (tolerance) (h / dt)^2, about 15 Pa there, which follows the step: the drops'
-    # interior pressure moved by 4-700 % when the step moved by 10 %. At 1e-4 % it repeats
-    # within 0.1-1.8 % over the two steps and agrees with 1e-3 % to 0.5 % (docs/surface-tension.md)
+    # rho0 (tolerance) (L / dt)^2 for an error of wavelength L (3-60 Pa there), which follows
+    # the step: the drops' interior pressure moved by 4-774 % when the step moved by 10 %. At
+    # 1e-4 % they repeat within 0.1-2 % and agree with WCSPH's (docs/surface-tension.md)
     CONVERGED = {"density_tolerance": 1e-4, "divergence_tolerance": 1e-4, "max_iterations": 10000}
     limit_name = "CFL"
     # None: at the CFL step the fastest particle moves 0.4 spacing, more than half any useful skin,
