@@ -115,3 +115,39 @@ def test_binning_fixed_points_on_the_host_matches_the_device_sort(ti_cpu):
     order = host.bin_fixed(x)
     assert np.array_equal(order, device.destination.to_numpy())
     assert np.array_equal(host.cell_start.to_numpy(), device.cell_start.to_numpy())
+
+
+def test_any_near_says_where_the_fixed_points_scan_finds_one(ti_cpu):
+    """`any_near(x)` (the static walls' gate in every wall loop) is 1 exactly where the 3 x 3
+    cells' scan around x meets a point `bin_fixed` binned, here for a wall along the floor and
+    one lone point, queried all over the box."""
+    ti = ti_cpu
+    from taichi_sph.core.grid import NeighbourGrid
+
+    h, extent, origin = 0.02, (0.4, 0.3), (0.0, 0.0)
+    floor = np.stack([np.arange(0.0, 0.4, 0.005), np.full(80, 0.003)], -1)
+    x = np.concatenate([floor, [[0.31, 0.21]]]).astype(np.float32)
+    grid = NeighbourGrid(origin, extent, h, len(x))
+    grid.bin_fixed(x)
+    queries = np.stack(
+        np.meshgrid(np.linspace(0.001, 0.399, 57), np.linspace(0.001, 0.299, 43)), -1
+    )
+    q = ti.Vector.field(2, ti.f32, shape=queries.size // 2)
+    q.from_numpy(queries.reshape(-1, 2).astype(np.float32))
+    gate, found = (ti.field(ti.i32, shape=q.shape[0]) for _ in range(2))
+
+    @ti.func
+    def count(i, j, n: ti.template()):
+        n += 1
+
+    @ti.kernel
+    def ask():
+        for i in range(q.shape[0]):
+            gate[i] = grid.any_near(q[i])
+            n = 0
+            grid.for_each_neighbour(i, q[i], count, n)
+            found[i] = n
+
+    ask()
+    assert np.array_equal(gate.to_numpy(), (found.to_numpy() > 0).astype(np.int32))
+    assert 0 < gate.to_numpy().sum() < len(gate.to_numpy()) // 2  # both answers occur
