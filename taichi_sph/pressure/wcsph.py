@@ -26,6 +26,11 @@ Departures from the paper, each measured:
   instability).
 - Monaghan's artificial viscosity alpha h c on approaching pairs (Becker & Teschner 2007),
   which damps the acoustic noise of the stiff equation of state.
+- The velocity update v + dt a is summed with its rounding carried to the next step
+  (compensated summation, Kahan 1965), in f64 on a CPU: the pair forces cancel, but each
+  f32 velocity rounds its small increments (a step of 85 us: dt a within a few ulps of v) the
+  same way step after step, and a pushed blob with a body lost 1.4e-6 of its momentum in 1 s
+  (5.2e-6 at half the step, 1.9e-5 at a quarter); carried, 1.8e-8 (tests/boundary/test_bodies.py).
 
 Known limits: while a block falls freely (the first 0.3 s of `bucket` with Becker) faint
 X-shaped voids open along its diagonals: the cohesion's compression wave reflects as tension
@@ -105,6 +110,15 @@ class TimeStepWCSPH(PressureSolver):
             reference.spiky_gradient, spacing, h, volume, packing, steps
         )
         self.gradient_correction = 1.0 / normalisation  # the spiky kernel's, on the lattice
+        # what rounding v + dt a to f32 left of each velocity component (the module's
+        # docstring), where the device has f64
+        self.compensated = context.serial
+        if self.compensated:
+            self.rounding = tuple(context.fluid.carry() for _ in range(2))
+
+    def activate(self):
+        """No rounding carried from steps this solver did not take."""
+        self.context.fluid.zero_carried()
 
     def calibrate(self, params):
         c = params["sound_speed"]
@@ -196,8 +210,21 @@ class TimeStepWCSPH(PressureSolver):
             if ti.static(ctx.has_boundary):
                 ctx.boundary_grid.for_each_neighbour(i, xi, ti.static(self._wall_pair(forces)), a)
             a += forces.particle(i)
-            v_new = vi + dt * a
+            v_new = self._kick(i, vi, dt * a)
             ctx.move(i, xi + dt * v_new, v_new, a)
+
+    @ti.func
+    def _kick(self, i, v, dv):
+        """v + dv rounded to f32, with the rounding the last step left added and this one's
+        kept for the next (compensated summation: the module's docstring)."""
+        v_new = v + dv
+        if ti.static(self.compensated):
+            for k in ti.static(range(2)):
+                carried, kept = ti.static(self.rounding[k])
+                exact = ti.cast(v[k], ti.f64) + ti.cast(dv[k], ti.f64) + carried[i]
+                v_new[k] = ti.cast(exact, ti.f32)
+                kept[i] = ti.cast(exact - ti.cast(v_new[k], ti.f64), ti.f32)
+        return v_new
 
     @ti.func
     def diverged(self):

@@ -116,9 +116,10 @@ def blob_with_a_pushed_box(solver):
     )
 
 
-# WCSPH's own floor: the same blob alone, pushed, drifts 6.8e-6 over 1 s (30,000 steps of
-# f32 pair sums); the coupling adds nothing measurable to it (the pair with the body: 1.3e-6)
-MOMENTUM_KEPT = {"dfsph": 1e-6, "wcsph": 1e-5}
+# Measured: DFSPH 2.7e-8; WCSPH 6.0e-9 with its velocity update's rounding carried (1.8e-8 at
+# half the step), 1.4e-6 before (5.2e-6 at half the step: f32 velocities rounding the same
+# small increments each step; pressure/wcsph.py)
+MOMENTUM_KEPT = {"dfsph": 1e-6, "wcsph": 1e-6}
 
 
 @pytest.mark.parametrize("solver", ["dfsph", "wcsph"])
