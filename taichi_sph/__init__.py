@@ -16,6 +16,7 @@ import os
 os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
 os.environ.setdefault("ENABLE_TAICHI_HEADER_PRINT", "0")
 
+from .config import runtime as _runtime  # noqa: E402, F401  (first: it patches Taichi's decorators)
 from .config.errors import ConfigError, SimulationDiverged, SPHError, TooManyFields  # noqa: E402
 from .simulation import Simulation  # noqa: E402
 
