@@ -20,9 +20,8 @@ class SurfaceTension(Force):
     # 100 x sigma (none beyond 1.5 R, roundness 0.94-0.98), so 4 is stable and 1 keeps a margin
     # of 4; at water's sigma from 1 up the viscous limit bound (1,251 steps a second against
     # 1,892 at 0.5) until it was derived (forces/viscosity.py: 946 at 1). Stop 24 had
-    # Brackbill's roundness at 0.946 at 1; now 0.974. 0.5 here
-    # (Becker): at 1 its mode-2 decay at 2,500 particles rose from 1.2 to 1.8 times the
-    # viscous rate (a larger step damps more), past the 1.5 the issue allows.
+    # Brackbill's roundness at 0.946 at 1; now 0.974. 0.5 here for a model that has not
+    # measured its own (Becker's was 0.5 until stop 39: becker2007.py).
     CAPILLARY = 0.5
     adhesion = False  # True: it wets the walls at its `contact_angle` (validate's sessile drop)
     pairwise = False  # True: a pairwise cohesion, with a `film_tension` (validate's flat film)

@@ -20,7 +20,11 @@ the grid's cells around each particle (about 200 candidates) instead, and the dr
 times as fast (0.70 -> 1.11-1.16 x real time at 625 particles, the bucket with Becker
 0.50-0.55 -> 0.79-0.81 x at 1,500; one step's velocities within 2e-7 m/s of the list's, the
 order of the sum changed). With WCSPH the grid scan was slower: 2.32 against 3.14 M
-particle-steps a second on the 608-particle bucket (`python main.py bench --quick`).
+particle-steps a second on the 608-particle bucket (`python main.py bench --quick`). Tried
+(stop 39): each row of the 7 x 7 cells trimmed to the columns the cohesion's disc crosses
+(0.69 of the candidates): whole headless runs A B A B, the drop 1.01 times the time
+(0.99-1.07), the bucket with Becker at 1,491 particles 1.15 (1.11-1.34): the full rows'
+runs are cheap to scan, and the trimming's square root and bounds a row are not.
 
 k is not a physical sigma, so it is calibrated from one: `cohesion_line_tension_factor`, the
 2D Kirkwood-Buff sum, which assumes a uniform fluid with a sharp edge. Departure: the model
@@ -108,6 +112,13 @@ class SurfaceTension_Becker2007(PairwiseCohesion, SurfaceTension):
         )
     }
     particle_term = has_passes = True
+    # Brackbill's bound itself, twice the base's 0.5 (at 0.5, 1 and 4 it held at 100 x sigma,
+    # base.py). Stop 39, DFSPH, validate's elliptic drop at 2,500 particles at step factors
+    # 0.8, 0.9, 1 and 1.1: mode-2 period +1.3, +1.5, +0.4, +4.3 % and decay 1.19, 1.21, 1.48,
+    # 1.13 x the viscous rate (at 0.5, the same checks at 0.9 and 1: +0.9, +2.7 %; 1.18,
+    # 1.31 x; at 0.75 +1.0 to +6.1 %, 1.06-1.42 x: the step moves them that much at any
+    # fraction); stop 27's 1.8 x at 1 did not come back. The drop (625) takes half the steps.
+    CAPILLARY = 1.0
 
     def __init__(self, context, kernel="quartic"):
         super().__init__(context, "cohesion")
