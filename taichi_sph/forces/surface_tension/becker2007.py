@@ -46,9 +46,10 @@ the elliptic drop settles 1-1.5 % elliptic, the trace of the lattice's shear str
 the hexagonal start at 2,500 the square drop stays at 0.942 (0.949 with k from the sum
 alone or cohesion_range 6). Its Laplace pressure is the difference of two terms of 100-400
 Pa (the SPH pressure and the cohesion's virial, `bulk_pressure`); with DFSPH's solve
-converged the drops repeat within 0.1-2 % and the slope over three radii gives 0.30 sigma
-at 625 and 0.38 at 2,500 (the static tension, a third of the period's; with k from the sum
-and the particles' own mass, 1.06 and 0.70, the period 24-30 % short). At 100 x sigma WCSPH
+converged the drops repeat within 0.1-2 % and the slope over three radii gives 0.33 sigma
+at 625 and 0.40 at 2,500 (0.30 and 0.38 at half today's step; the static tension, a
+third of the period's; with k from the sum and the particles' own mass, 1.06 and 0.70, the
+period 24-30 % short). At 100 x sigma WCSPH
 stops it with a named cause (compression); DFSPH holds it.
 """
 
