@@ -124,6 +124,17 @@ class FluidParticles:
             for field, nxt in ti.static(self.carried):
                 field[d] = nxt[p]
 
+    def densest(self, radius):
+        """Of the last density pass, the densest live particle: (its position then, (2,) m,
+        its density, how many others lay within `radius` of it), or None with none live."""
+        n = self.count
+        if n == 0:
+            return None
+        x, rho = self.x.to_numpy()[:n].astype(np.float64), self.rho.to_numpy()[:n]
+        i = int(np.argmax(rho))
+        near = int(np.count_nonzero(np.hypot(*(x - x[i]).T) < radius)) - 1
+        return x[i], float(rho[i]), near
+
     def arrays(self):
         """Live particles as NumPy arrays, ordered by id: x, v (latest), rho, p (the last
         density pass)."""

@@ -327,6 +327,8 @@ class Simulation:
         broken = self.stepper.broken_rule(stats, self.params)
         if broken is not None:
             quantity, what = broken
+            if quantity == "density":
+                what += f" {self._densest_place()}"
             fix = self._solver.REMEDIES[quantity]
             raise SimulationDiverged(
                 f"simulation diverged at t = {self.time:.4f} s: {what} "
@@ -334,6 +336,15 @@ class Simulation:
                 quantity,
                 self.time,
             )
+
+    def _densest_place(self):
+        """Where the densest particle of the last density pass was, as words for a divergence
+        message: 'at (0.412, 0.118) m, 14 particles within a support'."""
+        densest = self._context.fluid.densest(self.support_radius)
+        if densest is None:
+            return ""
+        (x, y), _, near = densest
+        return f"at ({x:.3f}, {y:.3f}) m, {near} particles within a support"
 
     # --- particles in and out ---------------------------------------------------------
     def add_particles(self, x, v=None):

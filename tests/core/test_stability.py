@@ -1,6 +1,8 @@
 """Stability at the extremes: every case stays finite and inside its domain, or stops with
 SimulationDiverged and a message that names the quantity. Never a silent NaN."""
 
+import re
+
 import numpy as np
 import pytest
 from conftest import solvers
@@ -149,6 +151,28 @@ def test_overlapping_particles_stop_clearly_or_separate(ti_cpu):
         assert err.quantity == "density" and "times the rest density" in str(err)
         return
     assert np.isfinite(sim.state()["x"]).all()
+
+
+@pytest.mark.parametrize("solver", solvers())
+def test_a_density_divergence_says_where(ti_cpu, solver):
+    """Twelve particles piled within 0.1 mm of one point: the run stops on the density, and
+    the message gives the pile's place and that it is a pile (its 11 others within a support,
+    not the water's 20-odd), where the densest particle was measured, not where the step threw
+    it (WCSPH's first step takes it to a corner)."""
+    sim = Simulation(
+        Scene.from_dict({**TANK, "params": {**TANK_PARAMS, "pressure_solver": solver}})
+    )
+    pile = np.array([0.22, 0.2]) + 1e-4 * np.random.default_rng(0).standard_normal((12, 2))
+    assert sim.add_particles(pile) == 12
+    with pytest.raises(SimulationDiverged) as caught:
+        sim.advance(0.05)
+    err = caught.value
+    found = re.search(
+        r"times the rest density at \(([\d.]+), ([\d.]+)\) m, (\d+) particles", str(err)
+    )
+    assert err.quantity == "density" and found, str(err)
+    x, y, near = float(found[1]), float(found[2]), int(found[3])
+    assert abs(x - 0.22) < 1e-3 and abs(y - 0.2) < 1e-3 and near == 11
 
 
 def test_fast_jet_does_not_tunnel_through_a_wall(ti_cpu):
