@@ -154,6 +154,21 @@ def test_overlapping_particles_stop_clearly_or_separate(ti_cpu):
 
 
 @pytest.mark.parametrize("solver", solvers())
+@pytest.mark.parametrize("model", ["becker", "brackbill", "akinci"])
+def test_two_particles_at_one_place_in_the_air(ti_cpu, model, solver):
+    """Spray under DFSPH can carry two particles onto one place (a lone pair's density is
+    below rho0, so no pressure parts them: the soak met one at 14.5 s and switched to Akinci
+    at 15 s, whose C(r) / r was 0 / 0 there and its torque balance spread the NaN to every
+    particle). Each model takes such a pair beside a drop without a non-finite value."""
+    params = {**DROP_PARAMS, "surface_tension": model, "pressure_solver": solver}
+    sim = Simulation(Scene.from_dict({**DROP, "params": params}))
+    assert sim.add_particles([[0.02, 0.08], [0.02, 0.08]]) == 2
+    sim.advance(0.005)
+    s = sim.state()
+    assert np.isfinite(s["v"]).all() and np.isfinite(s["x"]).all()
+
+
+@pytest.mark.parametrize("solver", solvers())
 def test_a_density_divergence_says_where(ti_cpu, solver):
     """Twelve particles piled within 0.1 mm of one point: the run stops on the density, and
     the message gives the pile's place and that it is a pile (its 11 others within a support,

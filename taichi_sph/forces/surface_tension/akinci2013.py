@@ -178,7 +178,11 @@ class SurfaceTension_Akinci2013(PairwiseCohesion, SurfaceTension):
         if r < self.kernels.support and i != j:
             rho0 = ctx.physics.rest_density[None]
             correction = 2.0 * rho0 / (ctx.fluid.rho[i] + ctx.fluid.rho[j])  # K_ij
-            cohesion = self.c.cohesion[None] * self.kernels.akinci_cohesion(r) / r * x_ij
+            # C / r with r kept off 0 as the kernels' gradients do: two particles at one place
+            # (the soak's spray made such pairs under DFSPH) pull nowhere, not C(0) / 0 * 0 =
+            # NaN, which the torque balance then spread to every particle
+            weight = self.kernels.akinci_cohesion(r) / ti.max(r, 1e-6 * self.kernels.support)
+            cohesion = self.c.cohesion[None] * weight * x_ij
             h = ctx.support_radius
             curvature = self.c.gamma[None] * h * (self.colour.normal[i] - self.colour.normal[j])
             a -= correction * (cohesion + curvature)
