@@ -117,6 +117,11 @@ WALL_PRESSURE_FACTOR = 2.0
 # its calibrated 90 degrees to 83 (tests/tools/test_validate.py): the push beyond the
 # variational share lags the pressure's rise at an impact. Opt-in (docs/dfsph.md#known-limit).
 WALL_PRESSURE_LAG = 0.0
+# The contact core (`_core`): pairs closer than this many spacings are parted; the water's own
+# pairs sit at 0.9-1 spacing even at a splash's 3 % compression, so it acts only on spray that
+# the clamped pressure lets collapse
+CORE_RADIUS = 0.5
+CORE_STEPS = 8  # a pair inside the core is parted to its edge over about this many steps
 
 
 @ti.data_oriented
@@ -282,6 +287,7 @@ class TimeStepDFSPH(PressureSolver):
             self.factor, self.neighbour_count = scalar(), scalar(ti.i32)
             self.source, self.p_rho2 = scalar(), scalar()
             self.pair_count = scalar(ti.i32)
+            self.closest = scalar()  # the nearest other fluid particle's distance, m
             # each particle's pairs within the support: j, and V grad W_ij
             self.pair = fields.scalar(ti.i32, (size, self.max_pairs))
             self.pair_gradient = fields.vector(2, ti.f32, (size, self.max_pairs))
@@ -315,6 +321,7 @@ class TimeStepDFSPH(PressureSolver):
         )
         self.density = Iteration(self._density_iteration, self._density_converged, min_iterations=2)
         self.relaxation = RELAXATION * min(1.0, (2.0 * spacing / h) ** 2)
+        self.core_radius = CORE_RADIUS * spacing
         # m^2 a particle, at rest
         self.volume = 1.0 / reference.lattice_sum(reference.cubic, spacing, h, packing, steps)
         normalisation = reference.gradient_normalisation(
@@ -388,9 +395,10 @@ class TimeStepDFSPH(PressureSolver):
         pairs within the support with their V grad W, and the summed wall gradient."""
         ctx = self.context
         for i in range(n):
-            acc = ti.Vector([0.0, 0.0])  # sum V W, sum |V grad W|^2
+            acc = ti.Vector([0.0, 0.0, NO_LIMIT])  # sum V W, sum |V grad W|^2, closest
             self.pair_count[i] = 0
             ctx.neighbours.for_each(i, self._store_pair, acc)
+            self.closest[i] = acc[2]
             walls = self.walls.sums(i)  # sum V_b W, sum V_b grad W (2), wall neighbours
             gradient = ti.Vector([walls[1], walls[2]])
             for m in range(self.pair_count[i]):
@@ -419,6 +427,7 @@ class TimeStepDFSPH(PressureSolver):
         if r2 < ctx.kernels.support2 and i != j:
             g = self.volume * ctx.kernels.cubic_gradient_factor(r) * x_ij
             acc[1] += g.dot(g)
+            acc[2] = ti.min(acc[2], r)
             m = self.pair_count[i]
             if m < self.max_pairs:
                 self.pair[i, m] = j
@@ -457,6 +466,8 @@ class TimeStepDFSPH(PressureSolver):
                         i, ctx.fluid.x[i], ti.static(self._force_wall(forces)), a
                     )
                 a += forces.particle(i)
+                if self.closest[i] < self.core_radius:
+                    a += self._core(i, dt)
                 self.a_forces[i] = a
                 self.v_star[i] = ctx.fluid.v[i] + dt * a
             for i in range(n):
@@ -472,6 +483,31 @@ class TimeStepDFSPH(PressureSolver):
             self.chebyshev[None] = 1.0
 
         return block
+
+    @ti.func
+    def _core(self, i, dt):
+        """The contact core: a departure from SPlisHSPlasH (and B&K), which have none. Below
+        rho0 the pressure is clamped at 0, so nothing parts two spray particles that viscosity
+        and cohesion bring together, and at one place no SPH force can (x_ij = 0). The soak
+        carried pairs onto one place (docs/bodies.md); three there have a kernel sum above
+        rho0 on their own (3 W(0) V = 1.36), a compression no pressure can remove, and the
+        density solve diverged around them. Within CORE_RADIUS each pair's approach along
+        x_ij is stopped this step (an inelastic contact) and the pair parted towards the
+        core's edge over CORE_STEPS steps; each half on each particle, so momentum is kept.
+        Two at one place part along x, the lower index to +x."""
+        ctx = self.context
+        a = ti.Vector([0.0, 0.0])
+        for m in range(self.pair_count[i]):
+            j = self.pair[i, m]
+            x_ij = ctx.fluid.x[i] - ctx.fluid.x[j]
+            r = x_ij.norm()
+            if r < self.core_radius:
+                side = ti.Vector([ti.select(i < j, 1.0, -1.0), 0.0])
+                normal = ti.select(r > 0.0, x_ij / ti.max(r, 1e-30), side)
+                approach = ti.min((ctx.fluid.v[i] - ctx.fluid.v[j]).dot(normal), 0.0)
+                parting = (self.core_radius - r) / (CORE_STEPS * dt)
+                a += 0.5 * (parting - approach) / dt * normal
+        return a
 
     @ti.func
     def _integrate(self, n, dt, forces: ti.template()):

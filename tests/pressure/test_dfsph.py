@@ -167,6 +167,24 @@ def test_dam_break_front_runs_with_wcsphs(ti_cpu):
         assert np.max(np.abs(front - wcsph) / wcsph) <= 0.02
 
 
+@pytest.mark.parametrize("model", ["none", "becker"])
+def test_three_particles_at_one_place_part_and_the_solve_holds(ti_cpu, model):
+    """Three spray particles at one place have a kernel sum of 1.36 rho0 on their own, which no
+    pressure can lower: thrown into the tank at 2.5 m/s, the solve diverged 17 ms later (4 %
+    average compression after 100 iterations) before the contact core; with it they part in
+    the air and the water stays within 1 % of rho0 (measured 1.005)."""
+    sim = tank(surface_tension=model, gravity_ramp=0.3)
+    sim.advance(0.6)
+    assert sim.add_particles(np.tile([[0.2, 0.26]], (3, 1)), v=(0.0, -2.5)) == 3
+    worst = 1.0
+    for _ in range(20):
+        sim.advance(0.01)
+        worst = max(worst, sim.max_density_ratio)
+    x = sim.state()["x"][-3:]
+    apart = [np.hypot(*(x[a] - x[b])) for a, b in ((0, 1), (0, 2), (1, 2))]
+    assert min(apart) > 0.4 * sim.spacing and worst < 1.03
+
+
 def test_a_tall_column_starts_from_its_hydrostatic_pressure(ti_cpu):
     """SPlisHSPlasH's dam-break geometry at a coarse resolution: without the hydrostatic start
     the 1.5 m column fell, compressed and shot particles up at 20-30 m/s within 0.05 s."""
