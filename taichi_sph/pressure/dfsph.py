@@ -42,6 +42,8 @@ Departures from SPlisHSPlasH, each measured on a 0.2 m tank at rest at a 1 cm sp
   while the walls' band left the first column by a side wall 13 % light (a soft layer); with
   the band continuing the water's lattice (boundary/sampling.py) the tanks 32 and 40 spacings
   deep rang at 0.8 (2.6 and 6.5 m/s) and sit still at 0.5 (0.02 and 0.01 m/s; docs/walls.md).
+- A contact core (`_core`): spray pairs within half a spacing are parted; the clamped
+  pressure lets them collapse, and three at one place are a compression no solve removes.
 - A solve that ends above ten tolerances and above 1 % average compression stops the run
   (`SimulationDiverged`, quantity "solve"): an unfinished solve at a tight tolerance is no
   blow-up, a percent of compression is.
@@ -491,9 +493,10 @@ class TimeStepDFSPH(PressureSolver):
         and cohesion bring together, and at one place no SPH force can (x_ij = 0). The soak
         carried pairs onto one place (docs/bodies.md); three there have a kernel sum above
         rho0 on their own (3 W(0) V = 1.36), a compression no pressure can remove, and the
-        density solve diverged around them. Within CORE_RADIUS each pair's approach along
-        x_ij is stopped this step (an inelastic contact) and the pair parted towards the
-        core's edge over CORE_STEPS steps; each half on each particle, so momentum is kept.
+        density solve diverged around them. Within CORE_RADIUS each pair's velocity apart
+        along x_ij is raised to the speed that parts it to the core's edge in CORE_STEPS steps
+        (an approach is stopped: an inelastic contact), never beyond; half on each particle,
+        so momentum is kept.
         Two at one place part along x, the lower index to +x."""
         ctx = self.context
         a = ti.Vector([0.0, 0.0])
@@ -504,9 +507,11 @@ class TimeStepDFSPH(PressureSolver):
             if r < self.core_radius:
                 side = ti.Vector([ti.select(i < j, 1.0, -1.0), 0.0])
                 normal = ti.select(r > 0.0, x_ij / ti.max(r, 1e-30), side)
-                approach = ti.min((ctx.fluid.v[i] - ctx.fluid.v[j]).dot(normal), 0.0)
+                opening = (ctx.fluid.v[i] - ctx.fluid.v[j]).dot(normal)
                 parting = (self.core_radius - r) / (CORE_STEPS * dt)
-                a += 0.5 * (parting - approach) / dt * normal
+                # to the parting speed, not past it: a pair held together (a wall, the mouse)
+                # must not gather speed step after step (the CFL step then fell to 1e-13 s)
+                a += 0.5 * ti.max(parting - opening, 0.0) / dt * normal
         return a
 
     @ti.func

@@ -106,16 +106,16 @@ class SoakReport:
     stirs: int
     drained: int
     leaked: int
-    diverged: str | None
+    failure: str | None  # how the run diverged or stalled, None if it did neither
     wall: float
 
     @property
     def ok(self):
-        return self.diverged is None and self.leaked == 0
+        return self.failure is None and self.leaked == 0
 
     def line(self):
         verdict = (
-            "held" if self.ok else f"FAILED: {self.diverged or f'{self.leaked} particles leaked'}"
+            "held" if self.ok else f"FAILED: {self.failure or f'{self.leaked} particles leaked'}"
         )
         return (
             f"soak {self.solver}: {self.seconds:.1f} s simulated in {self.wall:.1f} s wall, "
@@ -166,6 +166,12 @@ def run(solver=None, seconds=60.0, seed=1, scene="bucket", particles=None, quiet
             controller.advance_time(FRAME, 100_000)
             if controller.diverged:
                 failure = controller.diverged
+                break
+            if sim.time - before < 0.5 * FRAME:  # finite, but no longer moving on
+                failure = (
+                    f"the run stalled at t = {sim.time:.4f} s: its step fell to {sim.dt:.3g} s "
+                    f"({sim.binding_limit} limit)"
+                )
                 break
             _act(controller, rng, before, sim.time, counts, hand)
             worst_leak = max(worst_leak, leaked(sim))

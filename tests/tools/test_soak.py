@@ -18,7 +18,7 @@ def test_a_scripted_user_cannot_blow_it_up(ti_cpu, solver):
     assert report.particles + report.drained > 900  # the stream and the drops added water
     assert report.boxes == 1  # dropped from above at 1 s
     assert report.drained > 0  # the drain put at 0.75 s
-    assert report.leaked == 0 and report.diverged is None
+    assert report.leaked == 0 and report.failure is None
 
 
 def test_the_leak_check_sees_a_particle_in_a_wall(ti_cpu):
@@ -29,3 +29,18 @@ def test_the_leak_check_sees_a_particle_in_a_wall(ti_cpu):
     floor = sim.scene.solids[0]
     sim.add_particles([[0.5 * (floor.min[0] + floor.max[0]), 0.5 * (floor.min[1] + floor.max[1])]])
     assert soak.leaked(sim) == 1
+
+
+def test_a_run_that_stops_moving_on_fails_the_soak(ti_cpu, monkeypatch):
+    """A step that falls to nothing (stop 41's first contact core gathered a pair's speed until
+    the CFL step was 1e-13 s) keeps every value finite: the soak must say so, not "held"."""
+    from taichi_sph import Simulation
+
+    real = Simulation.advance
+
+    def crawl(self, seconds, max_steps=None):
+        return real(self, seconds if self.time < 0.2 else 1e-6 * seconds, max_steps)
+
+    monkeypatch.setattr(Simulation, "advance", crawl)
+    report = soak.run("dfsph", seconds=0.5, seed=3, particles=300)
+    assert not report.ok and "stalled at t = 0.2" in report.line(), report.line()
