@@ -10,7 +10,8 @@ class ConfigError(SPHError):
 
 
 class SimulationDiverged(SPHError):
-    """The run became non-physical: a NaN or infinite velocity ("velocity"), a density far
+    """The run became non-physical: a NaN or infinite velocity, or one that takes the step
+    below a nanosecond ("velocity"), a density far
     above rest ("density"), neighbour lists overflowing ("neighbours"), or the pressure
     solver's own rule (WCSPH: a speed above the sound speed, "speed"; DFSPH: a solve that did
     not converge, "solve"). `quantity` names which, `time` says when."""

@@ -41,6 +41,10 @@ from .timestep import STEPS, BodyForceLimit, Clock
 
 # Past this the run has blown up, whatever the solver (weakly compressible means a few percent).
 DENSITY_RATIO_LIMIT = 1.5
+# A step limit below this is a blown-up speed, not a fine step: WCSPH's acoustic step at
+# 1,000 m/s and a 0.1 mm spacing is 4e-8 s. Every value can stay finite while the step falls
+# to nothing (stop 41: a CFL step of 1.35e-13 s, a particle at about 2e10 m/s).
+SMALLEST_STEP = 1e-9
 # Up to this capacity a batch of steps runs serially in one launch on the CPU (the measured
 # crossover of the two paths on 2 cores).
 SERIAL_CAPACITY = 8000
@@ -114,12 +118,18 @@ class Stepper:
         moving = (self.context.moving,) if self.context.has_moving else ()
         return (self.solver, *self.solver.more_limits, self.body_force, *moving, *forces.limits)
 
-    def broken_rule(self, stats, params):
-        """(quantity, what happened) where a batch's statistics show a blown-up run, else
-        None: a NaN or infinite velocity, a neighbour list overflow, a density above
+    def broken_rule(self, stats, params, limit):
+        """(quantity, what happened) where a batch's statistics and its last step `limit` (s)
+        show a blown-up run, else None: a NaN or infinite velocity, or one so fast that the
+        step limit fell below SMALLEST_STEP, a neighbour list overflow, a density above
         DENSITY_RATIO_LIMIT times rho0, or the solver's own rule."""
         if stats["non_finite"] > 0 or not math.isfinite(stats["max_speed"]):
             return "velocity", "a velocity became NaN or infinite"
+        if limit < SMALLEST_STEP:
+            return "velocity", (
+                f"the time step's limit fell to {limit:.3g} s, the fastest particle at "
+                f"{stats['max_speed']:.3g} m/s"
+            )
         if stats["overflow"] > 0:
             return "neighbours", (
                 f"{int(stats['overflow'])} neighbours did not fit the lists "

@@ -324,7 +324,7 @@ class Simulation:
                 file=sys.stderr,
             )
             self._warned_fixed_step = True
-        broken = self.stepper.broken_rule(stats, self.params)
+        broken = self.stepper.broken_rule(stats, self.params, clock["limit"])
         if broken is not None:
             quantity, what = broken
             if quantity == "density":

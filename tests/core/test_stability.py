@@ -168,6 +168,19 @@ def test_two_particles_at_one_place_in_the_air(ti_cpu, model, solver):
     assert np.isfinite(s["v"]).all() and np.isfinite(s["x"]).all()
 
 
+def test_a_step_that_falls_to_nothing_stops_the_run(ti_cpu):
+    """Every value finite while the step falls below a nanosecond (stop 41's soak stalled so,
+    its CFL step at 1.35e-13 s with a particle at about 2e10 m/s): the run stops, named, and
+    does not crawl. Here the CFL number itself takes it there (0.4 -> 1e-12)."""
+    params = {**TANK_PARAMS, "pressure_solver": "dfsph", "cfl_number": 1e-12}
+    sim = Simulation(Scene.from_dict({**TANK, "params": params}))
+    with pytest.raises(SimulationDiverged) as caught:
+        sim.advance(0.01, max_steps=2000)  # without the rule: 2,000 steps of 1e-12 s, no error
+    err = caught.value
+    assert err.quantity == "velocity" and "the time step's limit fell to" in str(err), str(err)
+    assert sim.time < 0.005  # the first step, from rest, has no CFL bound; the next stops it
+
+
 @pytest.mark.parametrize("solver", solvers())
 def test_a_density_divergence_says_where(ti_cpu, solver):
     """Twelve particles piled within 0.1 mm of one point: the run stops on the density, and
