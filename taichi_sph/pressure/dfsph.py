@@ -42,8 +42,6 @@ Departures from SPlisHSPlasH, each measured on a 0.2 m tank at rest at a 1 cm sp
   while the walls' band left the first column by a side wall 13 % light (a soft layer); with
   the band continuing the water's lattice (boundary/sampling.py) the tanks 32 and 40 spacings
   deep rang at 0.8 (2.6 and 6.5 m/s) and sit still at 0.5 (0.02 and 0.01 m/s; docs/walls.md).
-- A contact core (`_core`): spray pairs within half a spacing are parted; the clamped
-  pressure lets them collapse, and three at one place are a compression no solve removes.
 - A solve that ends above ten tolerances and above 1 % average compression stops the run
   (`SimulationDiverged`, quantity "solve"): an unfinished solve at a tight tolerance is no
   blow-up, a percent of compression is.
@@ -119,11 +117,6 @@ WALL_PRESSURE_FACTOR = 2.0
 # its calibrated 90 degrees to 83 (tests/tools/test_validate.py): the push beyond the
 # variational share lags the pressure's rise at an impact. Opt-in (docs/dfsph.md#known-limit).
 WALL_PRESSURE_LAG = 0.0
-# The contact core (`_core`): pairs closer than this many spacings are parted; the water's own
-# pairs sit at 0.9-1 spacing even at a splash's 3 % compression, so it acts only on spray that
-# the clamped pressure lets collapse
-CORE_RADIUS = 0.5
-CORE_STEPS = 8  # a pair inside the core is parted to its edge over about this many steps
 
 
 @ti.data_oriented
@@ -289,7 +282,6 @@ class TimeStepDFSPH(PressureSolver):
             self.factor, self.neighbour_count = scalar(), scalar(ti.i32)
             self.source, self.p_rho2 = scalar(), scalar()
             self.pair_count = scalar(ti.i32)
-            self.closest = scalar()  # the nearest other fluid particle's distance, m
             # each particle's pairs within the support: j, and V grad W_ij
             self.pair = fields.scalar(ti.i32, (size, self.max_pairs))
             self.pair_gradient = fields.vector(2, ti.f32, (size, self.max_pairs))
@@ -323,7 +315,6 @@ class TimeStepDFSPH(PressureSolver):
         )
         self.density = Iteration(self._density_iteration, self._density_converged, min_iterations=2)
         self.relaxation = RELAXATION * min(1.0, (2.0 * spacing / h) ** 2)
-        self.core_radius = CORE_RADIUS * spacing
         # m^2 a particle, at rest
         self.volume = 1.0 / reference.lattice_sum(reference.cubic, spacing, h, packing, steps)
         normalisation = reference.gradient_normalisation(
@@ -397,10 +388,9 @@ class TimeStepDFSPH(PressureSolver):
         pairs within the support with their V grad W, and the summed wall gradient."""
         ctx = self.context
         for i in range(n):
-            acc = ti.Vector([0.0, 0.0, NO_LIMIT])  # sum V W, sum |V grad W|^2, closest
+            acc = ti.Vector([0.0, 0.0])  # sum V W, sum |V grad W|^2
             self.pair_count[i] = 0
             ctx.neighbours.for_each(i, self._store_pair, acc)
-            self.closest[i] = acc[2]
             walls = self.walls.sums(i)  # sum V_b W, sum V_b grad W (2), wall neighbours
             gradient = ti.Vector([walls[1], walls[2]])
             for m in range(self.pair_count[i]):
@@ -429,7 +419,6 @@ class TimeStepDFSPH(PressureSolver):
         if r2 < ctx.kernels.support2 and i != j:
             g = self.volume * ctx.kernels.cubic_gradient_factor(r) * x_ij
             acc[1] += g.dot(g)
-            acc[2] = ti.min(acc[2], r)
             m = self.pair_count[i]
             if m < self.max_pairs:
                 self.pair[i, m] = j
@@ -468,8 +457,6 @@ class TimeStepDFSPH(PressureSolver):
                         i, ctx.fluid.x[i], ti.static(self._force_wall(forces)), a
                     )
                 a += forces.particle(i)
-                if self.closest[i] < self.core_radius:
-                    a += self._core(i, dt)
                 self.a_forces[i] = a
                 self.v_star[i] = ctx.fluid.v[i] + dt * a
             for i in range(n):
@@ -485,34 +472,6 @@ class TimeStepDFSPH(PressureSolver):
             self.chebyshev[None] = 1.0
 
         return block
-
-    @ti.func
-    def _core(self, i, dt):
-        """The contact core: a departure from SPlisHSPlasH (and B&K), which have none. Below
-        rho0 the pressure is clamped at 0, so nothing parts two spray particles that viscosity
-        and cohesion bring together, and at one place no SPH force can (x_ij = 0). The soak
-        carried pairs onto one place (docs/bodies.md); three there have a kernel sum above
-        rho0 on their own (3 W(0) V = 1.36), a compression no pressure can remove, and the
-        density solve diverged around them. Within CORE_RADIUS each pair's velocity apart
-        along x_ij is raised to the speed that parts it to the core's edge in CORE_STEPS steps
-        (an approach is stopped: an inelastic contact), never beyond; half on each particle,
-        so momentum is kept.
-        Two at one place part along x, the lower index to +x."""
-        ctx = self.context
-        a = ti.Vector([0.0, 0.0])
-        for m in range(self.pair_count[i]):
-            j = self.pair[i, m]
-            x_ij = ctx.fluid.x[i] - ctx.fluid.x[j]
-            r = x_ij.norm()
-            if r < self.core_radius:
-                side = ti.Vector([ti.select(i < j, 1.0, -1.0), 0.0])
-                normal = ti.select(r > 0.0, x_ij / ti.max(r, 1e-30), side)
-                opening = (ctx.fluid.v[i] - ctx.fluid.v[j]).dot(normal)
-                parting = (self.core_radius - r) / (CORE_STEPS * dt)
-                # to the parting speed, not past it: a pair held together (a wall, the mouse)
-                # must not gather speed step after step (the CFL step then fell to 1e-13 s)
-                a += 0.5 * ti.max(parting - opening, 0.0) / dt * normal
-        return a
 
     @ti.func
     def _integrate(self, n, dt, forces: ti.template()):

@@ -167,12 +167,19 @@ def test_dam_break_front_runs_with_wcsphs(ti_cpu):
         assert np.max(np.abs(front - wcsph) / wcsph) <= 0.02
 
 
+@pytest.mark.xfail(
+    strict=True,
+    raises=SimulationDiverged,
+    reason="a known limit: three particles at one place are a compression no solve lowers",
+)
 @pytest.mark.parametrize("model", ["none", "becker"])
 def test_three_particles_at_one_place_part_and_the_solve_holds(ti_cpu, model):
     """Three spray particles at one place have a kernel sum of 1.36 rho0 on their own, which no
-    pressure can lower: thrown into the tank at 2.5 m/s, the solve diverged 17 ms later (4 %
-    average compression after 100 iterations) before the contact core; with it they part in
-    the air and the water stays within 1 % of rho0 (measured 1.005)."""
+    pressure can lower: thrown into the tank at 2.5 m/s, the solve diverges 17 ms later (13 %
+    average compression after 100 iterations; 160 % with Becker). Stop 41's contact core
+    parted them (the water within 1.005 rho0) but blew up a soak at 40.35 s (a particle at
+    2e11 m/s where the mouse pushed water at the floor), and was taken out: this test says
+    what a fix must do, and fails (strict) once one does it."""
     sim = tank(surface_tension=model, gravity_ramp=0.3)
     sim.advance(0.6)
     assert sim.add_particles(np.tile([[0.2, 0.26]], (3, 1)), v=(0.0, -2.5)) == 3
