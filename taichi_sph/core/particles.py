@@ -126,14 +126,14 @@ class FluidParticles:
 
     def densest(self, radius):
         """Of the last density pass, the densest live particle: (its position then, (2,) m,
-        its density, how many others lay within `radius` of it), or None with none live."""
+        how many others lay within `radius` of it), or None with none live."""
         n = self.count
         if n == 0:
             return None
-        x, rho = self.x.to_numpy()[:n].astype(np.float64), self.rho.to_numpy()[:n]
-        i = int(np.argmax(rho))
+        x = self.x.to_numpy()[:n].astype(np.float64)
+        i = int(np.argmax(self.rho.to_numpy()[:n]))
         near = int(np.count_nonzero(np.hypot(*(x - x[i]).T) < radius)) - 1
-        return x[i], float(rho[i]), near
+        return x[i], near
 
     def arrays(self):
         """Live particles as NumPy arrays, ordered by id: x, v (latest), rho, p (the last

@@ -343,7 +343,7 @@ class Simulation:
         densest = self._context.fluid.densest(self.support_radius)
         if densest is None:
             return ""
-        (x, y), _, near = densest
+        (x, y), near = densest
         return f"at ({x:.3f}, {y:.3f}) m, {near} particles within a support"
 
     # --- particles in and out ---------------------------------------------------------
